@@ -1,0 +1,124 @@
+"""Contact force laws as Warp functions (SI units, float64).
+
+Every law here is a pure ``@wp.func`` of the contact's geometry, its history and
+its coefficients, so the pair kernel and the wall kernel share one implementation
+and one operand order. To add a normal model (for example Hertz-Mindlin), add a
+constant below, one ``@wp.func`` and one branch in :func:`normal_force`.
+
+Conventions: ``S`` is the overlap [m] (positive in contact), ``vn`` the normal
+relative velocity of the contact points [m/s] (negative while approaching), forces
+are magnitudes along the unit normal pointing from the partner to the particle [N].
+"""
+
+import warp as wp
+
+#: Walton-Braun / Rocky hysteretic linear spring (paper Eq. 9), the default.
+NORMAL_HYSTERETIC = wp.constant(0)
+#: Linear spring-dashpot with damping from e (the LIGGGHTS/LAMMPS comparison model).
+NORMAL_SPRING_DASHPOT = wp.constant(1)
+
+#: Floor of the unloading branch as a fraction of the loading line (paper Eq. 9).
+UNLOADING_FLOOR = wp.constant(wp.float64(1.0e-3))
+
+
+@wp.struct
+class InteractionParams:
+    """Coefficients of one interaction type (particle-particle or particle-wall)."""
+
+    model: wp.int32  # NORMAL_* constant
+    restitution: wp.float64  # e, (0, 1]
+    mu_static: wp.float64  # static friction coefficient
+    mu_dynamic: wp.float64  # dynamic (sliding) friction coefficient
+    tangential_ratio: wp.float64  # K_t / K_l
+    damping_factor: wp.float64  # spring-dashpot: -ln e / sqrt(pi^2 + ln^2 e); 0 for e = 1
+
+
+@wp.func
+def hysteretic_normal(
+    S: wp.float64, S_prev: wp.float64, F_prev: wp.float64, k_load: wp.float64, restitution: wp.float64
+):
+    """Hysteretic linear spring, paper Eq. 9 with K_u = K_l / e^2 (Eq. 12). Returns F [N] >= 0."""
+    k_unload = k_load / (restitution * restitution)
+    dS = S - S_prev
+    F = wp.float64(0.0)
+    if dS >= wp.float64(0.0):
+        F = wp.min(F_prev + k_unload * dS, k_load * S)
+    else:
+        F = wp.max(F_prev + k_unload * dS, UNLOADING_FLOOR * k_load * S)
+    return F
+
+
+@wp.func
+def spring_dashpot_normal(
+    S: wp.float64, vn: wp.float64, k_load: wp.float64, m_eff: wp.float64, damping_factor: wp.float64
+):
+    """Linear spring-dashpot, F = K S - c vn with c = 2 sqrt(m* K) (-ln e)/sqrt(pi^2 + ln^2 e).
+
+    No clamp: the force may turn attractive near the end of a contact, as in LAMMPS
+    ``gran/hooke`` without limit_damping. Returns F [N].
+    """
+    c = wp.float64(2.0) * wp.sqrt(m_eff * k_load) * damping_factor
+    return k_load * S - c * vn
+
+
+@wp.func
+def normal_force(
+    p: InteractionParams,
+    S: wp.float64,
+    S_prev: wp.float64,
+    F_prev: wp.float64,
+    vn: wp.float64,
+    k_load: wp.float64,
+    m_eff: wp.float64,
+):
+    """Dispatch on the interaction's normal model. Returns the normal force magnitude [N]."""
+    F = wp.float64(0.0)
+    if p.model == NORMAL_SPRING_DASHPOT:
+        F = spring_dashpot_normal(S, vn, k_load, m_eff, p.damping_factor)
+    else:
+        F = hysteretic_normal(S, S_prev, F_prev, k_load, p.restitution)
+    return F
+
+
+@wp.func
+def rotate_into_plane(ft: wp.vec3d, n: wp.vec3d):
+    """Project a stored tangential force onto the plane normal to n, keeping its magnitude."""
+    magnitude = wp.length(ft)
+    projected = ft - wp.dot(ft, n) * n
+    plen = wp.length(projected)
+    if plen > wp.float64(0.0):
+        projected = projected * (magnitude / plen)
+    return projected
+
+
+@wp.func
+def coulomb_tangential(
+    ft_prev: wp.vec3d,
+    dst: wp.vec3d,
+    k_tangential: wp.float64,
+    fn: wp.float64,
+    mu_static: wp.float64,
+    mu_dynamic: wp.float64,
+    sliding: wp.int32,
+):
+    """Linear elastic-frictional tangential law (paper Eqs. 13-14).
+
+    ``ft_prev`` is the stored force already rotated into the current tangent plane,
+    ``dst`` the tangential displacement increment [m] of this particle's contact point
+    relative to the partner's. A sticking contact starts sliding when the trial force
+    exceeds mu_s Fn; a sliding contact carries mu_d Fn and sticks again once the trial
+    force falls below mu_d Fn. Returns (tangential force [N], sliding flag).
+    """
+    trial = ft_prev - k_tangential * dst
+    tlen = wp.length(trial)
+    fn_pos = wp.max(fn, wp.float64(0.0))
+    cap = mu_static * fn_pos
+    if sliding != 0:
+        cap = mu_dynamic * fn_pos
+    ft = trial
+    new_sliding = wp.int32(0)
+    if tlen > cap:
+        new_sliding = wp.int32(1)
+        if tlen > wp.float64(0.0):
+            ft = trial * (mu_dynamic * fn_pos / tlen)
+    return ft, new_sliding

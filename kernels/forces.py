@@ -1,0 +1,142 @@
+"""Force kernels: body forces and walls first (they initialise force/torque), then pairs.
+
+Launch order per step: :func:`body_and_wall_forces` writes force and torque of every
+particle, :func:`pair_forces` then adds the pair contacts, one record per pair (i < j),
+with equal and opposite forces applied through atomics.
+"""
+
+import warp as wp
+
+from .contact_laws import InteractionParams, coulomb_tangential, normal_force, rotate_into_plane
+from .drive import Drive, container_acceleration
+from .errors import WALL_PENETRATION, ErrorFlags, raise_error
+from .state import Box, ContactTable, Particles, Walls, minimum_image, reset_contact
+
+
+@wp.func
+def contact_update(
+    table: ContactTable,
+    slot: wp.int32,
+    S: wp.float64,
+    n: wp.vec3d,
+    vc: wp.vec3d,
+    k_load: wp.float64,
+    m_eff: wp.float64,
+    p: InteractionParams,
+    dt: wp.float64,
+):
+    """Advance one contact's history by a step and return the force on the row's particle [N].
+
+    ``n`` points from the partner to the particle, ``vc`` is the contact-point velocity
+    of the particle relative to the partner (mid-step velocities).
+    """
+    vn = wp.dot(vc, n)
+    fn = normal_force(p, S, table.overlap[slot], table.normal_force[slot], vn, k_load, m_eff)
+    vt = vc - vn * n
+    ft_prev = rotate_into_plane(table.tangential_force[slot], n)
+    ft, sliding = coulomb_tangential(
+        ft_prev, vt * dt, p.tangential_ratio * k_load, fn, p.mu_static, p.mu_dynamic, table.sliding[slot]
+    )
+    table.normal_force[slot] = fn
+    table.overlap[slot] = S
+    table.tangential_force[slot] = ft
+    table.sliding[slot] = sliding
+    return fn * n + ft, ft
+
+
+@wp.kernel
+def body_and_wall_forces(
+    particles: Particles,
+    walls: Walls,
+    wall_contacts: ContactTable,
+    params: InteractionParams,
+    drive: Drive,
+    gravity: wp.vec3d,
+    damping_rate: wp.float64,
+    dt: wp.float64,
+    tangential_dt: wp.float64,
+    clock: wp.array(dtype=wp.int64),
+    penetration_limit: wp.float64,
+    errors: ErrorFlags,
+):
+    """Gravity, the container's inertial force, optional settling drag, and wall contacts.
+
+    ``damping_rate`` [1/s] is the settling drag (force -rate m v, torque -rate I w);
+    it is zero during vibration. Forces are evaluated at t = clock dt; ``tangential_dt``
+    [s] scales the tangential increments (0 for the initial force evaluation).
+    """
+    i = wp.tid()
+    step = clock[0]
+    t = wp.float64(step) * dt
+    m = particles.mass[i]
+    r = particles.radius[i]
+    v = particles.velocity[i]
+    w = particles.angular_velocity[i]
+    frame = wp.vec3d(wp.float64(0.0), wp.float64(0.0), -container_acceleration(drive, t))
+    f = m * (gravity + frame) - (damping_rate * m) * v
+    tq = -(damping_rate / particles.inv_inertia[i]) * w
+    x = particles.position[i]
+    cap = wall_contacts.capacity
+    for wall in range(cap):
+        slot = i * cap + wall
+        if walls.enabled[wall] == 0:
+            continue
+        n = walls.normal[wall]
+        S = r - wp.dot(x - walls.point[wall], n)
+        if S <= wp.float64(0.0):
+            if wall_contacts.overlap[slot] != wp.float64(0.0):
+                reset_contact(wall_contacts, slot)
+            continue
+        if S > penetration_limit * r:
+            raise_error(errors, WALL_PENETRATION, i, wp.int32(step), S / r)
+        vc = v + wp.cross(w, -r * n) - walls.velocity[wall]
+        F, ft = contact_update(wall_contacts, slot, S, n, vc, particles.wall_stiffness[i], m, params, tangential_dt)
+        f = f + F
+        tq = tq + wp.cross(-r * n, ft)
+    particles.force[i] = f
+    particles.torque[i] = tq
+
+
+@wp.kernel
+def pair_forces(
+    particles: Particles,
+    box: Box,
+    contacts: ContactTable,
+    params: InteractionParams,
+    dt: wp.float64,
+):
+    """Particle-particle contacts over the half neighbour list; adds to force and torque."""
+    i = wp.tid()
+    xi = particles.position[i]
+    vi = particles.velocity[i]
+    wi = particles.angular_velocity[i]
+    ri = particles.radius[i]
+    ki = particles.stiffness[i]
+    mi = particles.mass[i]
+    fi = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
+    ti = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
+    cap = contacts.capacity
+    for k in range(contacts.count[i]):
+        slot = i * cap + k
+        j = contacts.partner[slot]
+        rj = particles.radius[j]
+        dx = minimum_image(xi - particles.position[j], box)
+        dist = wp.length(dx)
+        S = ri + rj - dist
+        if S <= wp.float64(0.0):
+            if contacts.overlap[slot] != wp.float64(0.0):
+                reset_contact(contacts, slot)
+            continue
+        n = dx / dist
+        kj = particles.stiffness[j]
+        mj = particles.mass[j]
+        k_load = ki * kj / (ki + kj)
+        m_eff = mi * mj / (mi + mj)
+        vc = (vi + wp.cross(wi, -ri * n)) - (particles.velocity[j] + wp.cross(particles.angular_velocity[j], rj * n))
+        F, ft = contact_update(contacts, slot, S, n, vc, k_load, m_eff, params, dt)
+        fi = fi + F
+        ti = ti + wp.cross(-ri * n, ft)
+        wp.atomic_add(particles.force, j, -F)
+        wp.atomic_add(particles.torque, j, wp.cross(-rj * n, ft))
+    wp.atomic_add(particles.force, i, fi)
+    wp.atomic_add(particles.torque, i, ti)

@@ -1,0 +1,53 @@
+"""Velocity-Verlet integration of translation and rotation (spheres: no orientation needed).
+
+Per step: :func:`kick_drift` (half kick with the forces of t, full drift), clock
+advance, forces at t + dt from the new positions and the mid-step velocities, then
+:func:`kick` (second half kick), which also checks for blow-ups.
+"""
+
+import warp as wp
+
+from .errors import NONFINITE, RUNAWAY_SPEED, ErrorFlags, raise_error
+from .state import Particles
+
+
+@wp.kernel
+def kick_drift(particles: Particles, dt: wp.float64):
+    i = wp.tid()
+    half = wp.float64(0.5) * dt
+    v = particles.velocity[i] + (half * particles.inv_mass[i]) * particles.force[i]
+    particles.velocity[i] = v
+    particles.angular_velocity[i] = (
+        particles.angular_velocity[i] + (half * particles.inv_inertia[i]) * particles.torque[i]
+    )
+    particles.position[i] = particles.position[i] + dt * v
+
+
+@wp.kernel
+def advance_clock(clock: wp.array(dtype=wp.int64)):
+    clock[0] = clock[0] + wp.int64(1)
+
+
+@wp.kernel
+def kick(
+    particles: Particles,
+    dt: wp.float64,
+    speed_limit: wp.float64,
+    clock: wp.array(dtype=wp.int64),
+    errors: ErrorFlags,
+):
+    """Second half kick; flags non-finite state and speeds above speed_limit [m/s]."""
+    i = wp.tid()
+    half = wp.float64(0.5) * dt
+    v = particles.velocity[i] + (half * particles.inv_mass[i]) * particles.force[i]
+    w = particles.angular_velocity[i] + (half * particles.inv_inertia[i]) * particles.torque[i]
+    particles.velocity[i] = v
+    particles.angular_velocity[i] = w
+    x = particles.position[i]
+    check = wp.dot(v, v) + wp.dot(w, w) + wp.dot(x, x)
+    if not wp.isfinite(check):
+        raise_error(errors, NONFINITE, i, wp.int32(clock[0]), wp.float64(0.0))
+    else:
+        speed = wp.length(v)
+        if speed > speed_limit:
+            raise_error(errors, RUNAWAY_SPEED, i, wp.int32(clock[0]), speed)

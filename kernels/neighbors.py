@@ -1,0 +1,154 @@
+"""Verlet neighbour list on a Warp HashGrid, with contact history carried across rebuilds.
+
+A rebuild is needed once some particle has moved more than half the skin relative to
+the mean displacement of all particles since the last build (the layer's common free
+flight never forces a rebuild: pair distances depend only on relative displacements).
+The decision is taken on the device (:func:`flag_rebuild`) so the step needs no host
+round trip; the host wraps the rebuild in ``wp.capture_if``.
+"""
+
+import warp as wp
+
+from .errors import NEIGHBOR_OVERFLOW, ErrorFlags, raise_error
+from .state import Box, ContactTable
+
+
+@wp.kernel
+def displacement_since_build(
+    position: wp.array(dtype=wp.vec3d), reference: wp.array(dtype=wp.vec3d), out: wp.array(dtype=wp.vec3d)
+):
+    i = wp.tid()
+    out[i] = position[i] - reference[i]
+
+
+@wp.kernel
+def flag_rebuild(
+    displacement: wp.array(dtype=wp.vec3d),
+    displacement_sum: wp.array(dtype=wp.vec3d),
+    inv_count: wp.float64,
+    half_skin: wp.float64,
+    rebuild: wp.array(dtype=wp.int32),
+):
+    """Set rebuild[0] = 1 if |dx_i - mean dx| > skin / 2 for any particle (unwrapped dx)."""
+    i = wp.tid()
+    rel = displacement[i] - displacement_sum[0] * inv_count
+    if wp.dot(rel, rel) > half_skin * half_skin:
+        rebuild[0] = 1
+
+
+@wp.kernel
+def prepare_grid_points(
+    position: wp.array(dtype=wp.vec3d),
+    box: Box,
+    points: wp.array(dtype=wp.vec3),
+    reference: wp.array(dtype=wp.vec3d),
+):
+    """Float32 copy of the positions, wrapped into the box on periodic axes; new reference."""
+    i = wp.tid()
+    x = position[i]
+    reference[i] = x
+    for axis in range(3):
+        if box.periodic[axis] != 0:
+            L = box.lengths[axis]
+            x[axis] = x[axis] - L * wp.floor(x[axis] / L)
+    points[i] = wp.vec3(wp.float32(x[0]), wp.float32(x[1]), wp.float32(x[2]))
+
+
+@wp.func
+def carry_history(old: ContactTable, fresh: ContactTable, i: wp.int32, j: wp.int32, new_slot: wp.int32):
+    """Copy the history of pair (i, j) from the old row of i into new_slot (zero if absent)."""
+    cap = old.capacity
+    found = wp.int32(-1)
+    for k in range(old.count[i]):
+        if old.partner[i * cap + k] == j:
+            found = i * cap + k
+    fresh.partner[new_slot] = j
+    if found >= 0:
+        fresh.normal_force[new_slot] = old.normal_force[found]
+        fresh.overlap[new_slot] = old.overlap[found]
+        fresh.tangential_force[new_slot] = old.tangential_force[found]
+        fresh.sliding[new_slot] = old.sliding[found]
+    else:
+        fresh.normal_force[new_slot] = wp.float64(0.0)
+        fresh.overlap[new_slot] = wp.float64(0.0)
+        fresh.tangential_force[new_slot] = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
+        fresh.sliding[new_slot] = 0
+
+
+@wp.kernel
+def build_neighbor_list(
+    grid: wp.uint64,
+    points: wp.array(dtype=wp.vec3),
+    radius: wp.array(dtype=wp.float64),
+    max_radius: wp.float32,
+    skin: wp.float32,
+    box: Box,
+    old: ContactTable,
+    fresh: ContactTable,
+    clock: wp.array(dtype=wp.int64),
+    errors: ErrorFlags,
+):
+    """List every j > i with |x_i - x_j| < r_i + r_j + skin (periodic images included).
+
+    Queries the image points p_i - s L on periodic axes where the query sphere crosses
+    the box face; the box is at least twice the largest cutoff wide, so no pair is
+    found twice. Overflow raises NEIGHBOR_OVERFLOW with the needed capacity as value.
+    """
+    i = wp.tid()
+    p = points[i]
+    ri = wp.float32(radius[i])
+    query_radius = ri + max_radius + skin
+    Lx = wp.float32(box.lengths[0])
+    Ly = wp.float32(box.lengths[1])
+    cap = fresh.capacity
+    found = wp.int32(0)
+    for sx in range(-1, 2):
+        if sx != 0 and box.periodic[0] == 0:
+            continue
+        if sx == 1 and p[0] + query_radius <= Lx:
+            continue
+        if sx == -1 and p[0] - query_radius >= wp.float32(0.0):
+            continue
+        for sy in range(-1, 2):
+            if sy != 0 and box.periodic[1] == 0:
+                continue
+            if sy == 1 and p[1] + query_radius <= Ly:
+                continue
+            if sy == -1 and p[1] - query_radius >= wp.float32(0.0):
+                continue
+            q = p - wp.vec3(wp.float32(sx) * Lx, wp.float32(sy) * Ly, wp.float32(0.0))
+            query = wp.hash_grid_query(grid, q, query_radius)
+            j = int(0)
+            while wp.hash_grid_query_next(query, j):
+                if j <= i:
+                    continue
+                cutoff = ri + wp.float32(radius[j]) + skin
+                if wp.length(q - points[j]) < cutoff:
+                    if found < cap:
+                        carry_history(old, fresh, i, j, i * cap + found)
+                    found += 1
+    if found > cap:
+        raise_error(errors, NEIGHBOR_OVERFLOW, i, wp.int32(clock[0]), wp.float64(found))
+        found = cap
+    fresh.count[i] = found
+
+
+@wp.kernel
+def copy_contact_rows(
+    src: ContactTable, dst: ContactTable, rebuild: wp.array(dtype=wp.int32), rebuilds: wp.array(dtype=wp.int64)
+):
+    """dst row i := src row i; thread 0 clears the rebuild flag and counts the rebuild."""
+    i = wp.tid()
+    cap = src.capacity
+    n = src.count[i]
+    dst.count[i] = n
+    for k in range(n):
+        s = i * cap + k
+        dst.partner[s] = src.partner[s]
+        dst.normal_force[s] = src.normal_force[s]
+        dst.overlap[s] = src.overlap[s]
+        dst.tangential_force[s] = src.tangential_force[s]
+        dst.sliding[s] = src.sliding[s]
+    if i == 0:
+        rebuild[0] = 0
+        rebuilds[0] = rebuilds[0] + wp.int64(1)

@@ -1,0 +1,27 @@
+"""Exception types of warpdem. Messages name the offending key path or particle index."""
+
+
+class WarpdemError(Exception):
+    """Base class of every error raised on purpose by warpdem."""
+
+
+class ConfigError(WarpdemError, ValueError):
+    """A configuration key is unknown, of the wrong type, or out of range."""
+
+
+class ParticleInputError(WarpdemError, ValueError):
+    """Explicit particle arrays are malformed (NaN, non-positive diameters, overlaps, outside the box)."""
+
+
+class SimulationError(WarpdemError, RuntimeError):
+    """The run reached an invalid state (blow-up, escape, wall penetration); the state is unusable."""
+
+
+class ContactCapacityError(SimulationError):
+    """A particle had more contact partners than its contact-history table holds."""
+
+    def __init__(self, message, *, particle, needed, capacity):
+        super().__init__(message)
+        self.particle = particle
+        self.needed = needed
+        self.capacity = capacity

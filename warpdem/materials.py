@@ -1,0 +1,93 @@
+"""Materials, interaction coefficients and the stiffness rules of the paper (Eqs. 10-12).
+
+Defaults are the paper's Tables 1-4: bronze particles (soft, E = 100 MPa) and steel
+walls; SI units throughout.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+NORMAL_MODELS = {"hysteretic": 0, "spring_dashpot": 1}
+
+
+@dataclass(frozen=True)
+class Material:
+    """Bulk material: density [kg/m^3], Young's modulus [Pa], Poisson ratio [-]."""
+
+    density: float
+    youngs_modulus: float
+    poisson_ratio: float = 0.3
+
+
+@dataclass(frozen=True)
+class Interaction:
+    """Coefficients of one interaction type (paper Tables 2 and 4).
+
+    ``model`` is ``"hysteretic"`` (paper Eq. 9, default) or ``"spring_dashpot"``.
+    ``tangential_stiffness_ratio`` is K_t / K_l.
+    """
+
+    restitution: float
+    static_friction: float
+    dynamic_friction: float
+    tangential_stiffness_ratio: float = 1.0
+    model: str = "hysteretic"
+
+    @property
+    def damping_factor(self) -> float:
+        """-ln e / sqrt(pi^2 + ln^2 e), the spring-dashpot damping factor (0 for e = 1)."""
+        ln_e = math.log(self.restitution)
+        return -ln_e / math.sqrt(math.pi**2 + ln_e**2)
+
+
+BRONZE = Material(density=8770.0, youngs_modulus=1.0e8, poisson_ratio=0.3)
+STEEL = Material(density=7850.0, youngs_modulus=1.0e11, poisson_ratio=0.3)
+PAPER_PARTICLE_PARTICLE = Interaction(restitution=0.9, static_friction=0.5, dynamic_friction=0.45)
+PAPER_PARTICLE_WALL = Interaction(restitution=0.9, static_friction=0.6, dynamic_friction=0.55)
+
+
+def sphere_mass(diameter, density):
+    """Mass [kg] of spheres of the given diameter [m] (array or scalar)."""
+    return density * math.pi / 6.0 * diameter**3
+
+
+def particle_stiffness(diameter, material: Material):
+    """K_i = E_i d_i (paper Eq. 11a) [N/m]."""
+    return material.youngs_modulus * diameter
+
+
+def series(k1, k2):
+    """Stiffness of two springs in series (paper Eq. 10) [N/m]."""
+    return k1 * k2 / (k1 + k2)
+
+
+def wall_loading_stiffness(diameter, particle: Material, wall: Material):
+    """K_l of a particle against a wall, 1/K_l = 1/(E_i d_i) + 1/(E_w d_i) (Eqs. 10b, 11b) [N/m]."""
+    return series(particle_stiffness(diameter, particle), wall.youngs_modulus * diameter)
+
+
+def contact_duration(m_eff, k_load):
+    """Half period pi sqrt(m*/K_l) [s] of the loading spring: the reference contact time t_c."""
+    return math.pi * math.sqrt(m_eff / k_load)
+
+
+def shortest_contact_duration(diameters, particle: Material, wall: Material) -> float:
+    """Smallest t_c [s] over the particle-particle and particle-wall contacts of a set of sizes.
+
+    Pairs considered: smallest with smallest, smallest with largest, smallest with a wall
+    (for equal density and modulus these bound every pair, since t_c grows with size).
+    """
+    d_min = float(min(diameters))
+    d_max = float(max(diameters))
+    m_min = sphere_mass(d_min, particle.density)
+    m_max = sphere_mass(d_max, particle.density)
+    k_min = particle_stiffness(d_min, particle)
+    k_max = particle_stiffness(d_max, particle)
+    candidates = [
+        contact_duration(m_min / 2.0, k_min / 2.0),
+        contact_duration(m_min * m_max / (m_min + m_max), series(k_min, k_max)),
+        contact_duration(m_min, wall_loading_stiffness(d_min, particle, wall)),
+    ]
+    return min(candidates)

@@ -1,0 +1,406 @@
+"""The :class:`Simulation`: particle state, container, contacts and the time loop.
+
+One step (velocity Verlet, see docs/model.md):
+
+1. half kick with the forces of t, drift the positions by dt;
+2. advance the device clock to t + dt;
+3. neighbour-list check, conditional rebuild (on the device);
+4. body forces + wall contacts, then particle pairs, at t + dt with mid-step velocities;
+5. second half kick, blow-up checks.
+
+Everything is preallocated and the time lives on the device, so on CUDA the step is
+captured once in a graph and replayed. Device error flags are read every
+``guard.check_interval`` steps; a raised flag stops the run with a SimulationError.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time as _time
+
+import numpy as np
+import warp as wp
+
+from . import kernels as _kernels  # noqa: F401  (documents that kernels ship with the package)
+from .config import SimulationConfig
+from .container import WALL_NAMES
+from .errors import ContactCapacityError, ParticleInputError, SimulationError
+from .kernels import errors as kerr
+from .kernels import forces as kf
+from .kernels import integrate as ki
+from .kernels.contact_laws import InteractionParams
+from .kernels.drive import Drive
+from .kernels.errors import ErrorFlags
+from .kernels.state import Box as BoxStruct
+from .kernels.state import Particles, Walls
+from .materials import (
+    NORMAL_MODELS,
+    particle_stiffness,
+    shortest_contact_duration,
+    sphere_mass,
+    wall_loading_stiffness,
+)
+from .neighbors import NeighborList, allocate_contact_table, contact_table_bytes, estimate_capacity
+from .validation import validate_particles
+
+log = logging.getLogger("warpdem")
+
+_ERROR_TEXT = {
+    kerr.NONFINITE: "non-finite position or velocity (NaN/inf)",
+    kerr.RUNAWAY_SPEED: "runaway speed",
+    kerr.WALL_PENETRATION: "wall penetration",
+    kerr.NEIGHBOR_OVERFLOW: "contact-table overflow",
+}
+
+
+def _interaction_struct(interaction) -> InteractionParams:
+    p = InteractionParams()
+    p.model = NORMAL_MODELS[interaction.model]
+    p.restitution = interaction.restitution
+    p.mu_static = interaction.static_friction
+    p.mu_dynamic = interaction.dynamic_friction
+    p.tangential_ratio = interaction.tangential_stiffness_ratio
+    p.damping_factor = interaction.damping_factor
+    return p
+
+
+class Simulation:
+    """A vibrated granular layer (or any sphere packing) in a container.
+
+    Args:
+        config: a :class:`~warpdem.config.SimulationConfig` or a mapping for
+            :meth:`SimulationConfig.from_mapping`; its ``particles`` section generates
+            the particles (see :mod:`warpdem.layers`).
+        device: Warp device, ``"cpu"`` or ``"cuda:0"``; default: Warp's default device.
+        use_graph: capture the step in a CUDA graph (CUDA only; default True).
+    """
+
+    def __init__(self, config=None, *, device=None, use_graph=True, _particles=None):
+        self.config = config if isinstance(config, SimulationConfig) else SimulationConfig.from_mapping(config)
+        self.device = wp.get_device(device)
+        if _particles is None:
+            from .layers import particles_from_config
+
+            _particles = particles_from_config(self.config)
+        self._use_graph = bool(use_graph) and self.device.is_cuda
+        self._graphs = {}
+        self._valid = True
+        self._step = 0
+        self._setup(**_particles)
+
+    @classmethod
+    def from_particles(
+        cls,
+        config=None,
+        *,
+        positions,
+        diameters,
+        velocities=None,
+        angular_velocities=None,
+        species=None,
+        device=None,
+        overlap_tolerance=1e-6,
+        use_graph=True,
+    ) -> "Simulation":
+        """Simulation of an explicit particle set (container frame, SI units).
+
+        Args:
+            config: config or mapping; default: the paper's materials, container at rest.
+            positions: centres [m], shape (N, 3).
+            diameters: [m], shape (N,), all > 0.
+            velocities: [m/s] relative to the container, shape (N, 3); default 0.
+            angular_velocities: [rad/s], shape (N, 3); default 0.
+            species: integer labels, shape (N,); default 0.
+            overlap_tolerance: largest initial overlap accepted, as a fraction of the
+                pair's mean diameter (particle-particle) or of the radius (walls).
+        """
+        cfg = config if isinstance(config, SimulationConfig) else SimulationConfig.from_mapping(config)
+        particles = validate_particles(
+            cfg,
+            positions=positions,
+            diameters=diameters,
+            velocities=velocities,
+            angular_velocities=angular_velocities,
+            species=species,
+            overlap_tolerance=overlap_tolerance,
+        )
+        return cls(cfg, device=device, use_graph=use_graph, _particles=particles)
+
+    # ------------------------------------------------------------------ setup
+    def _setup(self, *, positions, diameters, velocities, angular_velocities, species):
+        cfg = self.config
+        dev = self.device
+        n = len(diameters)
+        if n == 0:
+            raise ParticleInputError("the particle set is empty")
+        self.n = n
+        radius = 0.5 * diameters
+        mass = sphere_mass(diameters, cfg.particle_material.density)
+        inertia = 0.4 * mass * radius**2
+
+        p = Particles()
+        p.position = wp.array(positions, dtype=wp.vec3d, device=dev)
+        p.velocity = wp.array(velocities, dtype=wp.vec3d, device=dev)
+        p.angular_velocity = wp.array(angular_velocities, dtype=wp.vec3d, device=dev)
+        p.force = wp.zeros(n, dtype=wp.vec3d, device=dev)
+        p.torque = wp.zeros(n, dtype=wp.vec3d, device=dev)
+        p.radius = wp.array(radius, dtype=wp.float64, device=dev)
+        p.mass = wp.array(mass, dtype=wp.float64, device=dev)
+        p.inv_mass = wp.array(1.0 / mass, dtype=wp.float64, device=dev)
+        p.inv_inertia = wp.array(1.0 / inertia, dtype=wp.float64, device=dev)
+        p.stiffness = wp.array(particle_stiffness(diameters, cfg.particle_material), dtype=wp.float64, device=dev)
+        p.wall_stiffness = wp.array(
+            wall_loading_stiffness(diameters, cfg.particle_material, cfg.wall_material), dtype=wp.float64, device=dev
+        )
+        p.species = wp.array(species, dtype=wp.int32, device=dev)
+        self.particles = p
+
+        box = BoxStruct()
+        box.lengths = wp.vec3d(*cfg.box.lengths)
+        box.periodic = wp.vec3i(int(cfg.box.periodic[0]), int(cfg.box.periodic[1]), 0)
+        self._box = box
+
+        points, normals, enabled = cfg.box.wall_planes()
+        walls = Walls()
+        walls.point = wp.array(points, dtype=wp.vec3d, device=dev)
+        walls.normal = wp.array(normals, dtype=wp.vec3d, device=dev)
+        walls.velocity = wp.zeros(len(WALL_NAMES), dtype=wp.vec3d, device=dev)
+        walls.enabled = wp.array(enabled, dtype=wp.int32, device=dev)
+        self._walls = walls
+        self._wall_normals = normals
+
+        self.contact_time = shortest_contact_duration(diameters, cfg.particle_material, cfg.wall_material)
+        self.dt = cfg.time.dt if cfg.time.dt is not None else cfg.time.dt_fraction * self.contact_time
+        self.skin = cfg.neighbors.skin if cfg.neighbors.skin is not None else 0.2 * float(np.min(diameters))
+        capacity = cfg.neighbors.capacity or estimate_capacity(diameters, self.skin)
+
+        drive = Drive()
+        drive.amplitude = cfg.vibration.amplitude
+        drive.omega = cfg.vibration.omega
+        drive.phase = cfg.vibration.phase
+        drive.ramp_time = cfg.vibration.ramp_time
+        self._drive = drive
+        rest = Drive()
+        rest.amplitude, rest.omega, rest.phase, rest.ramp_time = 0.0, 0.0, 0.0, 0.0
+        self._rest = rest
+        self._gravity = wp.vec3d(0.0, 0.0, -cfg.gravity)
+        self._pp = _interaction_struct(cfg.particle_particle)
+        self._pw = _interaction_struct(cfg.particle_wall)
+
+        self.clock = wp.zeros(1, dtype=wp.int64, device=dev)
+        errors = ErrorFlags()
+        errors.raised = wp.zeros(kerr.NUM_ERROR_CODES, dtype=wp.int32, device=dev)
+        errors.particle = wp.full(kerr.NUM_ERROR_CODES, kerr.INT_SENTINEL, dtype=wp.int32, device=dev)
+        errors.step = wp.full(kerr.NUM_ERROR_CODES, kerr.INT_SENTINEL, dtype=wp.int32, device=dev)
+        errors.value = wp.zeros(kerr.NUM_ERROR_CODES, dtype=wp.float64, device=dev)
+        self._errors = errors
+
+        self.neighbors = NeighborList(
+            p.radius, box, skin=self.skin, capacity=capacity, errors=errors, clock=self.clock, device=dev
+        )
+        for axis in range(2):
+            if cfg.box.periodic[axis] and cfg.box.lengths[axis] < self.neighbors.required_box_width():
+                raise ParticleInputError(
+                    f"periodic box edge {'xy'[axis]} = {cfg.box.lengths[axis]:.6g} m is narrower than "
+                    f"2 (2 r_max + skin) = {self.neighbors.required_box_width():.6g} m"
+                )
+        self.wall_contacts = allocate_contact_table(n, len(WALL_NAMES), dev)
+        self._compute_forces(tangential_dt=0.0)
+        self._check_errors()
+
+    # ------------------------------------------------------------ the step
+    def _compute_forces(self, tangential_dt, drive=None, damping_rate=0.0):
+        p = self.particles
+        self.neighbors.update(p.position)
+        wp.launch(
+            kf.body_and_wall_forces,
+            self.n,
+            inputs=[
+                p, self._walls, self.wall_contacts, self._pw, drive or self._drive, self._gravity,
+                damping_rate, self.dt, tangential_dt, self.clock, self.config.guard.penetration_limit, self._errors,
+            ],
+            device=self.device,
+        )
+        wp.launch(kf.pair_forces, self.n, inputs=[p, self._box, self.neighbors.table, self._pp, tangential_dt],
+                  device=self.device)
+
+    def _launch_step(self, drive, damping_rate):
+        p = self.particles
+        wp.launch(ki.kick_drift, self.n, inputs=[p, self.dt], device=self.device)
+        wp.launch(ki.advance_clock, 1, inputs=[self.clock], device=self.device)
+        self._compute_forces(self.dt, drive, damping_rate)
+        wp.launch(ki.kick, self.n, inputs=[p, self.dt, self.config.guard.speed_limit, self.clock, self._errors],
+                  device=self.device)
+
+    def _advance(self, steps, drive, damping_rate, key):
+        if not self._valid:
+            raise SimulationError("this simulation stopped on an error earlier; its state is invalid")
+        interval = self.config.guard.check_interval
+        graph = None
+        if self._use_graph:
+            graph = self._graphs.get(key)
+            if graph is None:
+                with wp.ScopedCapture(device=self.device, force_module_load=False) as capture:
+                    self._launch_step(drive, damping_rate)
+                graph = self._graphs[key] = capture.graph
+        done = 0
+        while done < steps:
+            chunk = min(interval, steps - done)
+            for _ in range(chunk):
+                if graph is not None:
+                    wp.capture_launch(graph)
+                else:
+                    self._launch_step(drive, damping_rate)
+            done += chunk
+            self._step += chunk
+            self._check_errors()
+
+    def step(self, n: int = 1):
+        """Advance n time steps of the vibrated container."""
+        if n < 0:
+            raise ValueError(f"step count must be >= 0, got {n}")
+        self._advance(int(n), self._drive, 0.0, "vibrate")
+
+    def run(self, duration: float | None = None, cycles: float | None = None, *, progress_every: float = 30.0):
+        """Advance by ``duration`` seconds or by ``cycles`` drive periods (exactly one of them).
+
+        The step count is rounded to the nearest integer. Logs progress (simulated time,
+        steps/s, particle-steps/s) at most every ``progress_every`` wall-clock seconds.
+        """
+        if (duration is None) == (cycles is None):
+            raise ValueError("give exactly one of duration [s] or cycles")
+        if cycles is not None:
+            period = self.config.vibration.period
+            if not math.isfinite(period):
+                raise ValueError("cycles need a vibration frequency > 0")
+            duration = cycles * period
+        total = int(round(duration / self.dt))
+        start, last = _time.perf_counter(), _time.perf_counter()
+        chunk = max(1, self.config.guard.check_interval)
+        done = 0
+        while done < total:
+            k = min(chunk, total - done)
+            self.step(k)
+            done += k
+            now = _time.perf_counter()
+            if now - last > progress_every:
+                rate = done / (now - start)
+                log.info("t = %.6g s, %d/%d steps, %.3g steps/s, %.3g particle-steps/s, ETA %.0f s",
+                         self.time, done, total, rate, rate * self.n, (total - done) / rate)
+                last = now
+
+    def settle(self, duration: float, *, damping_rate: float):
+        """Let the packing settle for ``duration`` [s] with the container at rest.
+
+        A global viscous drag (force -rate m v, torque -rate I w, ``damping_rate`` in 1/s)
+        is on only here. Afterwards the clock restarts at 0, so the vibration starts at
+        rest relative to the container; the contact histories are kept.
+        """
+        steps = int(round(duration / self.dt))
+        self._advance(steps, self._rest, float(damping_rate), ("settle", float(damping_rate)))
+        self.clock.zero_()
+        self._step = 0
+
+    # ------------------------------------------------------------- errors
+    def _check_errors(self):
+        raised = self._errors.raised.numpy()
+        if not raised.any():
+            return
+        self._valid = False
+        particle = self._errors.particle.numpy()
+        step = self._errors.step.numpy()
+        value = self._errors.value.numpy()
+        code = int(np.flatnonzero(raised)[0])
+        i, s, v = int(particle[code]), int(step[code]), float(value[code])
+        where = f"at step {s} (t = {s * self.dt:.6g} s), particle {i}"
+        if code == kerr.NEIGHBOR_OVERFLOW:
+            capacity = self.neighbors.capacity
+            raise ContactCapacityError(
+                f"{_ERROR_TEXT[code]} {where}: it has {int(v)} partners within the cutoff but the "
+                f"contact table holds {capacity}; set neighbors.capacity >= {int(v)} (or reduce the skin)",
+                particle=i, needed=int(v), capacity=capacity,
+            )
+        if code == kerr.WALL_PENETRATION:
+            detail = f"overlap {v:.3g} radii > limit {self.config.guard.penetration_limit}"
+        elif code == kerr.RUNAWAY_SPEED:
+            detail = f"speed {v:.3g} m/s > limit {self.config.guard.speed_limit} m/s"
+        else:
+            detail = "the state blew up"
+        raise SimulationError(
+            f"{_ERROR_TEXT[code]} {where}: {detail}. Likely cause: a time step too large for the "
+            f"contact stiffness (dt = {self.dt:.3g} s, shortest contact {self.contact_time:.3g} s), "
+            f"or overlapping initial positions"
+        )
+
+    # ------------------------------------------------------------ queries
+    @property
+    def steps(self) -> int:
+        """Completed steps since the vibration started."""
+        return self._step
+
+    @property
+    def time(self) -> float:
+        """Simulated time t = steps * dt [s] (float64)."""
+        return self._step * self.dt
+
+    @property
+    def neighbor_rebuilds(self) -> int:
+        """Number of neighbour-list builds so far (including the first)."""
+        return int(self.neighbors.rebuilds.numpy()[0])
+
+    def state(self) -> dict[str, np.ndarray]:
+        """Numpy copies of the per-particle arrays (container frame, SI units).
+
+        Keys: ``position`` [m] (wrapped into the box on periodic axes), ``position_unwrapped``,
+        ``velocity`` [m/s] relative to the container, ``angular_velocity`` [rad/s],
+        ``diameter`` [m], ``species``, ``force`` [N], ``torque`` [N m].
+        """
+        p = self.particles
+        unwrapped = p.position.numpy().copy()
+        wrapped = unwrapped.copy()
+        for axis in range(2):
+            if self.config.box.periodic[axis]:
+                L = self.config.box.lengths[axis]
+                wrapped[:, axis] -= L * np.floor(wrapped[:, axis] / L)
+        return {
+            "position": wrapped,
+            "position_unwrapped": unwrapped,
+            "velocity": p.velocity.numpy().copy(),
+            "angular_velocity": p.angular_velocity.numpy().copy(),
+            "diameter": 2.0 * p.radius.numpy(),
+            "species": p.species.numpy().copy(),
+            "force": p.force.numpy().copy(),
+            "torque": p.torque.numpy().copy(),
+        }
+
+    def wall_forces(self) -> dict[str, np.ndarray]:
+        """Contact force [N] exerted by the particles on each wall, shape (3,) per wall name."""
+        fn = self.wall_contacts.normal_force.numpy().reshape(self.n, len(WALL_NAMES))
+        ft = self.wall_contacts.tangential_force.numpy().reshape(self.n, len(WALL_NAMES), 3)
+        on_particles = fn[:, :, None] * self._wall_normals[None, :, :] + ft
+        total = -on_particles.sum(axis=0)
+        return {name: total[k] for k, name in enumerate(WALL_NAMES)}
+
+    def kinetic_energy(self) -> tuple[float, float]:
+        """(translational, rotational) kinetic energy [J] in the container frame."""
+        p = self.particles
+        m = p.mass.numpy()
+        v = p.velocity.numpy()
+        w = p.angular_velocity.numpy()
+        inertia = 1.0 / p.inv_inertia.numpy()
+        return 0.5 * float(np.sum(m * np.sum(v * v, axis=1))), 0.5 * float(np.sum(inertia * np.sum(w * w, axis=1)))
+
+    def memory_bytes(self) -> int:
+        """Device memory held by the particle state and contact tables [bytes] (excluding the grid)."""
+        per_particle = 8 * 3 * 6 + 8 * 6 + 4 + 8 * 3 * 3 + 4  # state, scalars, list buffers, points
+        return (
+            self.n * per_particle
+            + 2 * contact_table_bytes(self.n, self.neighbors.capacity)
+            + contact_table_bytes(self.n, len(WALL_NAMES))
+        )
+
+    def __repr__(self):
+        return (f"Simulation(n={self.n}, device={self.device}, dt={self.dt:.3g} s, steps={self._step}, "
+                f"box={self.config.box.lengths})")
+
