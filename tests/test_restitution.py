@@ -1,0 +1,51 @@
+"""Restitution of the hysteretic law: e = sqrt(K_l/K_u) for walls and pairs (validation.md A)."""
+
+import numpy as np
+import pytest
+
+from impacts import pair_impacts, wall_impacts
+
+SPEEDS = [0.01, 0.1, 1.0]
+TOL = 0.005  # 0.5 %, worst case over 25 random contact-onset phases
+
+
+@pytest.mark.parametrize("e", [0.5, 0.7, 0.9, 1.0])
+def test_wall_restitution_at_default_dt(e):
+    v_in, v_out, _ = wall_impacts(SPEEDS, e=e)
+    ratio = -v_out[:, 2] / v_in[:, 2]
+    assert np.max(np.abs(ratio / e - 1)) < TOL, f"worst {np.max(np.abs(ratio / e - 1)):.2e}"
+    # independent of the impact speed (no speed-dependent bias beyond the phase scatter)
+    per_speed = ratio.reshape(len(SPEEDS), -1).mean(axis=1)
+    assert np.ptp(per_speed) / e < TOL
+
+
+@pytest.mark.parametrize("ratio", [1.0, 2.0, 3.0])
+@pytest.mark.parametrize("e", [0.5, 0.9, 1.0])
+def test_pair_restitution_and_momentum(e, ratio):
+    v_in, v_out, m, _ = pair_impacts(SPEEDS, ratio=ratio, e=e)
+    k = len(v_in) // 2
+    rel_in = v_in[:k, 0] - v_in[k:, 0]
+    rel_out = v_out[:k, 0] - v_out[k:, 0]
+    measured = -rel_out / rel_in
+    assert np.max(np.abs(measured / e - 1)) < TOL, f"worst {np.max(np.abs(measured / e - 1)):.2e}"
+    p_in = m[:k, None] * v_in[:k] + m[k:, None] * v_in[k:]
+    p_out = m[:k, None] * v_out[:k] + m[k:, None] * v_out[k:]
+    scale = np.abs(m[:k] * v_in[:k, 0]).max()
+    assert np.max(np.abs(p_out - p_in)) < 1e-12 * scale, "momentum is conserved to round-off"
+    assert np.abs(v_out[:, 1:]).max() == 0.0, "head-on: no transverse motion"
+
+
+def test_spring_dashpot_restitution_converges_first_order():
+    """The dashpot force jumps to c v at contact onset, so this model is first order in dt.
+
+    Measured (docs/model.md): at dt = t_c/50 the mean error is -0.4 % (e = 0.5) and the worst
+    phase +2.0 %; e = 0.9 stays within 0.5 %. The mean error falls with dt.
+    """
+    errs = {}
+    for fraction in (0.02, 0.005):
+        v_in, v_out, _ = wall_impacts(SPEEDS, e=0.5, model="spring_dashpot", dt_fraction=fraction)
+        errs[fraction] = -v_out[:, 2] / v_in[:, 2] / 0.5 - 1
+    assert abs(errs[0.02].mean()) < 0.006 and np.abs(errs[0.02]).max() < 0.03
+    assert abs(errs[0.005].mean()) < 0.5 * abs(errs[0.02].mean())
+    v_in, v_out, _ = wall_impacts(SPEEDS, e=0.9, model="spring_dashpot")
+    assert np.max(np.abs(-v_out[:, 2] / v_in[:, 2] / 0.9 - 1)) < TOL
