@@ -10,8 +10,8 @@ TOL = 0.005  # 0.5 %, worst case over 25 random contact-onset phases
 
 
 @pytest.mark.parametrize("e", [0.5, 0.7, 0.9, 1.0])
-def test_wall_restitution_at_default_dt(e):
-    v_in, v_out, _ = wall_impacts(SPEEDS, e=e)
+def test_wall_restitution_at_default_dt(e, device):
+    v_in, v_out, _ = wall_impacts(SPEEDS, e=e, device=device)
     ratio = -v_out[:, 2] / v_in[:, 2]
     assert np.max(np.abs(ratio / e - 1)) < TOL, f"worst {np.max(np.abs(ratio / e - 1)):.2e}"
     # independent of the impact speed (no speed-dependent bias beyond the phase scatter)
@@ -21,8 +21,8 @@ def test_wall_restitution_at_default_dt(e):
 
 @pytest.mark.parametrize("ratio", [1.0, 2.0, 3.0])
 @pytest.mark.parametrize("e", [0.5, 0.9, 1.0])
-def test_pair_restitution_and_momentum(e, ratio):
-    v_in, v_out, m, _ = pair_impacts(SPEEDS, ratio=ratio, e=e)
+def test_pair_restitution_and_momentum(e, ratio, device):
+    v_in, v_out, m, _ = pair_impacts(SPEEDS, ratio=ratio, e=e, device=device)
     k = len(v_in) // 2
     rel_in = v_in[:k, 0] - v_in[k:, 0]
     rel_out = v_out[:k, 0] - v_out[k:, 0]

@@ -1,0 +1,124 @@
+"""Verlet list = brute force; rebuild criterion; history survives rebuilds; overflow is an error."""
+
+import numpy as np
+import pytest
+import warp as wp
+
+import warpdem
+from warpdem.kernels import errors as kerr
+from warpdem.kernels.errors import ErrorFlags
+from warpdem.kernels.state import Box
+from warpdem.neighbors import NeighborList
+
+from util import D, config
+
+
+def _flags(device):
+    f = ErrorFlags()
+    f.raised = wp.zeros(kerr.NUM_ERROR_CODES, dtype=wp.int32, device=device)
+    f.particle = wp.full(kerr.NUM_ERROR_CODES, kerr.INT_SENTINEL, dtype=wp.int32, device=device)
+    f.step = wp.full(kerr.NUM_ERROR_CODES, kerr.INT_SENTINEL, dtype=wp.int32, device=device)
+    f.value = wp.zeros(kerr.NUM_ERROR_CODES, dtype=wp.float64, device=device)
+    return f
+
+
+def build_list(x, r, lengths, periodic, skin, device, capacity=200):
+    box = Box()
+    box.lengths = wp.vec3d(*lengths)
+    box.periodic = wp.vec3i(int(periodic[0]), int(periodic[1]), 0)
+    radius = wp.array(r, dtype=wp.float64, device=device)
+    errors = _flags(device)
+    nl = NeighborList(radius, box, skin=skin, capacity=capacity, errors=errors,
+                      clock=wp.zeros(1, dtype=wp.int64, device=device), device=device)
+    pos = wp.array(x, dtype=wp.vec3d, device=device)
+    nl.update(pos)
+    return nl, pos, errors
+
+
+def brute_force(x, r, lengths, periodic, skin):
+    dx = x[:, None, :] - x[None, :, :]
+    for axis in range(2):
+        if periodic[axis]:
+            dx[..., axis] -= lengths[axis] * np.round(dx[..., axis] / lengths[axis])
+    dist = np.linalg.norm(dx, axis=2)
+    cutoff = r[:, None] + r[None, :] + skin
+    i, j = np.nonzero(np.triu(dist < cutoff, k=1))
+    return {(int(a), int(b)) for a, b in zip(i, j)}
+
+
+@pytest.mark.parametrize("periodic", [(False, False), (True, False), (True, True)])
+def test_list_equals_brute_force(periodic, rng, device):
+    lengths = (2.0e-3, 1.6e-3, 2.0e-3)
+    n = 800
+    r = rng.uniform(0.5, 1.5, n) * 0.5 * D / 1.5  # size ratio 3
+    x = rng.uniform(0, 1, (n, 3)) * lengths
+    x[:, 2] = rng.uniform(-0.3e-3, 1.0e-3, n)  # some centres at or below the floor
+    # unwrapped coordinates on periodic axes: shift some particles by whole box lengths
+    for axis in range(2):
+        if periodic[axis]:
+            x[:, axis] += lengths[axis] * rng.integers(-2, 3, n)
+    skin = 0.2 * r.min() * 2
+    nl, _, errors = build_list(x, r, lengths, periodic, skin, device)
+    listed = {tuple(p) for p in nl.pairs().tolist()}
+    expected = brute_force(x, r, lengths, periodic, skin)
+    assert len(expected) > 300, "the test must exercise many pairs"
+    assert listed == expected
+    assert errors.raised.numpy().sum() == 0
+
+
+def test_rebuild_ignores_common_motion_but_catches_relative_motion(rng):
+    lengths = (2e-3, 2e-3, 2e-3)
+    x = rng.uniform(0.2e-3, 1.8e-3, (50, 3))
+    r = np.full(50, 0.4 * D)
+    skin = 1e-5
+    nl, pos, _ = build_list(x, r, lengths, (False, False), skin, "cpu")
+    assert nl.rebuilds.numpy()[0] == 1
+    shifted = x + np.array([0, 0, 5 * skin])  # the whole layer flies: no rebuild
+    pos.assign(wp.array(shifted, dtype=wp.vec3d, device="cpu"))
+    nl.update(pos)
+    assert nl.rebuilds.numpy()[0] == 1
+    moved = shifted.copy()
+    moved[7, 0] += 0.6 * skin  # one particle moves > skin/2 relative to the mean (0.588 skin)
+    pos.assign(wp.array(moved, dtype=wp.vec3d, device="cpu"))
+    nl.update(pos)
+    assert nl.rebuilds.numpy()[0] == 2
+
+
+def test_capacity_overflow_raises_named_error():
+    # a 3x3x3 touching cube: the centre particle has 26 partners within 1.8 d
+    g = np.arange(3) * 1.0001 * D
+    x = np.array([(a, b, c) for a in g for b in g for c in g]) + 2 * D
+    with pytest.raises(warpdem.ContactCapacityError) as info:
+        warpdem.Simulation.from_particles(config((8 * D,) * 3, neighbors={"capacity": 4, "skin": 0.9 * D}),
+                                          positions=x, diameters=np.full(len(x), D), device="cpu")
+    err = info.value
+    assert err.capacity == 4 and err.needed > 4
+    assert f"particle {err.particle}" in str(err) and f"neighbors.capacity >= {err.needed}" in str(err)
+
+
+def _stacked_pair(skin, steps):
+    """Sphere B resting on A, A sliding on the floor; a distant bystander C forces rebuilds."""
+    cfg = config((30 * D, 6 * D, 6 * D), gravity=9.81, lid=False, neighbors={"skin": skin})
+    pos = np.array([[2 * D, 3 * D, 0.5 * D], [2 * D, 3 * D, 1.5 * D], [20 * D, 3 * D, 3 * D]])
+    vel = np.array([[0.01, 0, 0], [0.0, 0, 0], [0.2, 0, 0]])
+    sim = warpdem.Simulation.from_particles(cfg, positions=pos, diameters=[D, D, D], velocities=vel,
+                                            device="cpu", overlap_tolerance=1e-3)
+    forces = []
+    for _ in range(steps):
+        sim.step(1)
+        t = sim.neighbors.table
+        row = t.count.numpy()[0]
+        partners = t.partner.numpy()[: row]
+        k = int(np.flatnonzero(partners == 1)[0])
+        forces.append(t.tangential_force.numpy()[k].copy())
+    return sim, np.array(forces)
+
+
+def test_history_is_continuous_across_rebuilds():
+    steps = 1500
+    frequent, f1 = _stacked_pair(skin=2e-7, steps=steps)
+    rare, f2 = _stacked_pair(skin=0.5 * D, steps=steps)
+    assert frequent.neighbor_rebuilds >= 10, "the test must cross several rebuilds"
+    assert rare.neighbor_rebuilds == 1
+    assert np.abs(f2).max() > 1e-9, "the pair must carry a tangential force"
+    np.testing.assert_allclose(f1, f2, rtol=0, atol=1e-12 * np.abs(f2).max())
