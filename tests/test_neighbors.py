@@ -93,6 +93,8 @@ def test_capacity_overflow_raises_named_error():
                                           positions=x, diameters=np.full(len(x), D), device="cpu")
     err = info.value
     assert err.capacity == 4 and err.needed > 4
+    assert err.particle == 0, "lowest overflowing index: the corner (index 0) has 7 partners j > 0 within 1.9 d"
+    assert err.needed == 13, "fullest half-list row: the centre (index 13) has 13 of its 26 partners at j > 13"
     assert f"particle {err.particle}" in str(err) and f"neighbors.capacity >= {err.needed}" in str(err)
 
 

@@ -317,8 +317,9 @@ class Simulation:
         if code == kerr.NEIGHBOR_OVERFLOW:
             capacity = self.neighbors.capacity
             raise ContactCapacityError(
-                f"{_ERROR_TEXT[code]} {where}: it has {int(v)} partners within the cutoff but the "
-                f"contact table holds {capacity}; set neighbors.capacity >= {int(v)} (or reduce the skin)",
+                f"{_ERROR_TEXT[code]} at step {s} (t = {s * self.dt:.6g} s): particle {i} (the lowest overflowing "
+                f"index) has more partners within the cutoff than the {capacity} slots of the contact table, "
+                f"and the fullest row needs {int(v)}; set neighbors.capacity >= {int(v)} (or reduce the skin)",
                 particle=i, needed=int(v), capacity=capacity,
             )
         if code == kerr.WALL_PENETRATION:
