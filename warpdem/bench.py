@@ -44,8 +44,16 @@ def active_contacts(sim) -> int:
     return int(np.count_nonzero((overlap > 0) & listed))
 
 
+def _device_bytes(device):
+    device = wp.get_device(device)
+    if device.is_cuda and wp.is_mempool_enabled(device):
+        return wp.get_mempool_used_mem_current(device)
+    return None
+
+
 def measure(case, edge, device, warmup, steps, use_graph=True):
     t0 = time.perf_counter()
+    before = _device_bytes(device)
     sim = build(case, edge, device, use_graph=use_graph)
     sim.step(warmup)
     wp.synchronize_device(sim.device)
@@ -56,6 +64,8 @@ def measure(case, edge, device, warmup, steps, use_graph=True):
     wp.synchronize_device(sim.device)
     elapsed = time.perf_counter() - t0
     contacts = active_contacts(sim)
+    after = _device_bytes(sim.device)
+    measured = (after - before) / sim.n if before is not None else None
     return {
         "case": case,
         "edge_m": edge,
@@ -70,6 +80,7 @@ def measure(case, edge, device, warmup, steps, use_graph=True):
         "capacity": sim.neighbors.capacity,
         "rebuilds": sim.neighbor_rebuilds - rebuilds0,
         "bytes_per_particle": sim.memory_bytes() / sim.n,
+        "measured_device_bytes_per_particle": measured,
         "setup_and_warmup_s": setup,
         "graph": sim._use_graph,
     }
@@ -88,7 +99,7 @@ def main(argv=None):
     wp.config.quiet = True
     rows = []
     header = f"{'case':8s} {'edge m':>7s} {'N':>8s} {'p-steps/s':>11s} {'steps/s':>9s} {'contacts/p':>10s} " \
-             f"{'rebuilds':>8s} {'B/particle':>10s}  device"
+             f"{'rebuilds':>8s} {'B/particle':>10s} {'GPU B/p':>8s}  device"
     print(header, flush=True)
     for case in args.cases:
         for edge in args.edge:
@@ -96,7 +107,7 @@ def main(argv=None):
             rows.append(r)
             print(f"{r['case']:8s} {r['edge_m']:7.4f} {r['particles']:8d} {r['particle_steps_per_s']:11.3e} "
                   f"{r['steps_per_s']:9.1f} {r['contacts_per_particle']:10.2f} {r['rebuilds']:8d} "
-                  f"{r['bytes_per_particle']:10.0f}  {r['device']}", flush=True)
+                  f"{r['bytes_per_particle']:10.0f} {(r['measured_device_bytes_per_particle'] or 0):8.0f}  {r['device']}", flush=True)
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(rows, fh, indent=2)

@@ -1,0 +1,46 @@
+"""Energy balance of a vibrated run in the elastic, frictionless limit (no dissipation).
+
+KE + PE + stored elastic energy changes by exactly the work of the container's inertial
+force (container frame), integrated as sum 1/2 (F_n + F_{n+1}) . (x_{n+1} - x_n), the
+increments the integrator uses. The dissipative balance needs the contact statistics
+(issue: collision statistics and energy accounting).
+"""
+
+import numpy as np
+
+import warpdem
+
+from energy import mechanical_energy
+from util import D
+
+
+def test_vibration_work_balances_mechanical_energy():
+    elastic = {"restitution": 1.0, "static_friction": 0.0, "dynamic_friction": 0.0}
+    edge = 5 * D - 1e-9
+    cfg = {"container": {"size": [edge, edge, 12 * D], "periodic": [True, True], "lid": True},
+           "vibration": {"gamma": 3.0, "frequency": 400.0},
+           "interactions": {"particle_particle": elastic, "particle_wall": elastic},
+           "particles": {"layers": [{"diameter": D, "count": 3}], "delta": 0.002, "jitter": 0.0008, "seed": 2}}
+    sim = warpdem.Simulation(cfg, device="cpu")
+    vib = sim.config.vibration
+    m = sim.particles.mass.numpy()
+    e0 = mechanical_energy(sim)
+    work = 0.0
+    z_old = sim.particles.position.numpy()[:, 2].copy()
+    f_old = -m * float(vib.acceleration(0.0))
+    steps = int(2 * vib.period / sim.dt)
+    wall_steps = pair_steps = 0
+    for _ in range(steps):
+        sim.step(1)
+        wall_steps += int((sim.wall_contacts.overlap.numpy() > 0).any())
+        pair_steps += int((sim.neighbors.table.overlap.numpy() > 0).any())
+        z = sim.particles.position.numpy()[:, 2]
+        f = -m * float(vib.acceleration(sim.time))
+        work += float(np.sum(0.5 * (f_old + f) * (z - z_old)))
+        z_old, f_old = z.copy(), f
+    residual = mechanical_energy(sim) - e0 - work
+    assert abs(work) > 1e3 * abs(residual), f"work {work:.3e} J, residual {residual:.3e} J"
+    contact_duration_steps = sim.contact_time / sim.dt
+    assert wall_steps > 10 * contact_duration_steps, "the layer must hit the floor repeatedly"
+    assert pair_steps > 10 * contact_duration_steps, "and collide with each other"
+    print(f"work {work:.4e} J, residual {residual:.3e} J ({residual / work:.2e}), wall/pair contact steps {wall_steps}/{pair_steps} of {steps}")
