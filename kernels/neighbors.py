@@ -75,6 +75,18 @@ def carry_history(old: ContactTable, fresh: ContactTable, i: wp.int32, j: wp.int
         fresh.sliding[new_slot] = 0
 
 
+@wp.func
+def image_needed(shift: int, periodic: wp.int32, p: wp.float32, radius: wp.float32, length: wp.float32):
+    """Whether the query at image shift -1/0/+1 along one axis can reach any particle."""
+    needed = shift == 0
+    if shift != 0 and periodic != 0:
+        if shift == 1:
+            needed = p + radius > length
+        else:
+            needed = p - radius < wp.float32(0.0)
+    return needed
+
+
 @wp.kernel
 def build_neighbor_list(
     grid: wp.uint64,
@@ -103,18 +115,10 @@ def build_neighbor_list(
     cap = fresh.capacity
     found = wp.int32(0)
     for sx in range(-1, 2):
-        if sx != 0 and box.periodic[0] == 0:
-            continue
-        if sx == 1 and p[0] + query_radius <= Lx:
-            continue
-        if sx == -1 and p[0] - query_radius >= wp.float32(0.0):
+        if not image_needed(sx, box.periodic[0], p[0], query_radius, Lx):
             continue
         for sy in range(-1, 2):
-            if sy != 0 and box.periodic[1] == 0:
-                continue
-            if sy == 1 and p[1] + query_radius <= Ly:
-                continue
-            if sy == -1 and p[1] - query_radius >= wp.float32(0.0):
+            if not image_needed(sy, box.periodic[1], p[1], query_radius, Ly):
                 continue
             q = p - wp.vec3(wp.float32(sx) * Lx, wp.float32(sy) * Ly, wp.float32(0.0))
             query = wp.hash_grid_query(grid, q, query_radius)
