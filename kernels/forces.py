@@ -11,6 +11,7 @@ from .contact_laws import InteractionParams, coulomb_tangential, normal_force, r
 from .drive import Drive, container_acceleration
 from .errors import WALL_PENETRATION, ErrorFlags, raise_error
 from .state import Box, ContactTable, Particles, Walls, minimum_image, reset_contact
+from .stats import ContactStats, book_pair, book_wall, contact_work
 
 
 @wp.func
@@ -25,23 +26,41 @@ def contact_update(
     p: InteractionParams,
     dt: wp.float64,
 ):
-    """Advance one contact's history by a step and return the force on the row's particle [N].
+    """Advance one contact's history by a step.
 
     ``n`` points from the partner to the particle, ``vc`` is the contact-point velocity
-    of the particle relative to the partner (mid-step velocities).
+    of the particle relative to the partner (mid-step velocities). Returns the total and
+    the tangential force on the row's particle [N], and this step's dissipated and shear
+    work [J] (kernels/stats.py).
     """
     vn = wp.dot(vc, n)
-    fn = normal_force(p, S, table.overlap[slot], table.normal_force[slot], vn, k_load, m_eff)
+    fn_old = table.normal_force[slot]
+    S_old = table.overlap[slot]
+    fn = normal_force(p, S, S_old, fn_old, vn, k_load, m_eff)
     vt = vc - vn * n
+    dst = vt * dt
     ft_prev = rotate_into_plane(table.tangential_force[slot], n)
     ft, sliding = coulomb_tangential(
-        ft_prev, vt * dt, p.tangential_ratio * k_load, fn, p.mu_static, p.mu_dynamic, table.sliding[slot]
+        ft_prev, dst, p.tangential_ratio * k_load, fn, p.mu_static, p.mu_dynamic, table.sliding[slot]
     )
     table.normal_force[slot] = fn
     table.overlap[slot] = S
     table.tangential_force[slot] = ft
     table.sliding[slot] = sliding
-    return fn * n + ft, ft
+    diss, shear = contact_work(fn_old, fn, S - S_old, ft_prev, ft, dst)
+    return fn * n + ft, ft, diss, shear
+
+
+@wp.func
+def contact_release(table: ContactTable, slot: wp.int32, S: wp.float64, n: wp.vec3d, vc: wp.vec3d, dt: wp.float64):
+    """Work of the step in which a contact opens (forces fall to zero), then forget it. Returns (diss, shear) [J]."""
+    zero = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
+    vn = wp.dot(vc, n)
+    dst = (vc - vn * n) * dt
+    ft_prev = rotate_into_plane(table.tangential_force[slot], n)
+    diss, shear = contact_work(table.normal_force[slot], wp.float64(0.0), S - table.overlap[slot], ft_prev, zero, dst)
+    reset_contact(table, slot)
+    return diss, shear
 
 
 @wp.kernel
@@ -58,6 +77,7 @@ def body_and_wall_forces(
     clock: wp.array(dtype=wp.int64),
     penetration_limit: wp.float64,
     errors: ErrorFlags,
+    stats: ContactStats,
 ):
     """Gravity, the container's inertial force, optional settling drag, and wall contacts.
 
@@ -83,14 +103,23 @@ def body_and_wall_forces(
             continue
         n = walls.normal[wall]
         S = r - wp.dot(x - walls.point[wall], n)
+        vc = v + wp.cross(w, -r * n) - walls.velocity[wall]
         if S <= wp.float64(0.0):
             if wall_contacts.overlap[slot] != wp.float64(0.0):
-                reset_contact(wall_contacts, slot)
+                diss, shear = contact_release(wall_contacts, slot, S, n, vc, tangential_dt)
+                if stats.enabled != 0:
+                    book_wall(stats, i, diss, shear)
             continue
         if S > penetration_limit * r:
             raise_error(errors, WALL_PENETRATION, i, wp.int32(step), S / r)
-        vc = v + wp.cross(w, -r * n) - walls.velocity[wall]
-        F, ft = contact_update(wall_contacts, slot, S, n, vc, particles.wall_stiffness[i], m, params, tangential_dt)
+        began = wall_contacts.overlap[slot] == wp.float64(0.0)
+        F, ft, diss, shear = contact_update(
+            wall_contacts, slot, S, n, vc, particles.wall_stiffness[i], m, params, tangential_dt
+        )
+        if stats.enabled != 0:
+            book_wall(stats, i, diss, shear)
+            if began:
+                stats.wall_collisions[i] = stats.wall_collisions[i] + 1
         f = f + F
         tq = tq + wp.cross(-r * n, ft)
     particles.force[i] = f
@@ -104,6 +133,7 @@ def pair_forces(
     contacts: ContactTable,
     params: InteractionParams,
     dt: wp.float64,
+    stats: ContactStats,
 ):
     """Particle-particle contacts over the half neighbour list; adds to force and torque."""
     i = wp.tid()
@@ -125,7 +155,13 @@ def pair_forces(
         S = ri + rj - dist
         if S <= wp.float64(0.0):
             if contacts.overlap[slot] != wp.float64(0.0):
-                reset_contact(contacts, slot)
+                n_open = dx / dist
+                vc_open = (vi + wp.cross(wi, -ri * n_open)) - (
+                    particles.velocity[j] + wp.cross(particles.angular_velocity[j], rj * n_open)
+                )
+                diss, shear = contact_release(contacts, slot, S, n_open, vc_open, dt)
+                if stats.enabled != 0:
+                    book_pair(stats, i, j, diss, shear)
             continue
         n = dx / dist
         kj = particles.stiffness[j]
@@ -133,7 +169,13 @@ def pair_forces(
         k_load = ki * kj / (ki + kj)
         m_eff = mi * mj / (mi + mj)
         vc = (vi + wp.cross(wi, -ri * n)) - (particles.velocity[j] + wp.cross(particles.angular_velocity[j], rj * n))
-        F, ft = contact_update(contacts, slot, S, n, vc, k_load, m_eff, params, dt)
+        began = contacts.overlap[slot] == wp.float64(0.0)
+        F, ft, diss, shear = contact_update(contacts, slot, S, n, vc, k_load, m_eff, params, dt)
+        if stats.enabled != 0:
+            book_pair(stats, i, j, diss, shear)
+            if began:
+                c = i * stats.species_count + particles.species[j]
+                stats.pair_collisions[c] = stats.pair_collisions[c] + 1
         fi = fi + F
         ti = ti + wp.cross(-ri * n, ft)
         wp.atomic_add(particles.force, j, -F)

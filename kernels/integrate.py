@@ -7,12 +7,17 @@ advance, forces at t + dt from the new positions and the mid-step velocities, th
 
 import warp as wp
 
+from .drive import Drive, container_acceleration
 from .errors import NONFINITE, RUNAWAY_SPEED, ErrorFlags, raise_error
 from .state import Particles
+from .stats import ContactStats
 
 
 @wp.kernel
-def kick_drift(particles: Particles, dt: wp.float64):
+def kick_drift(
+    particles: Particles, dt: wp.float64, drive: Drive, clock: wp.array(dtype=wp.int64), stats: ContactStats
+):
+    """First half kick and drift; books the inertial-force work 1/2 (F(t) + F(t+dt)) . dx."""
     i = wp.tid()
     half = wp.float64(0.5) * dt
     v = particles.velocity[i] + (half * particles.inv_mass[i]) * particles.force[i]
@@ -21,6 +26,10 @@ def kick_drift(particles: Particles, dt: wp.float64):
         particles.angular_velocity[i] + (half * particles.inv_inertia[i]) * particles.torque[i]
     )
     particles.position[i] = particles.position[i] + dt * v
+    if stats.enabled != 0:
+        t = wp.float64(clock[0]) * dt
+        a_sum = container_acceleration(drive, t) + container_acceleration(drive, t + dt)
+        stats.input_work[i] = stats.input_work[i] - wp.float64(0.5) * particles.mass[i] * a_sum * dt * v[2]
 
 
 @wp.kernel

@@ -42,6 +42,7 @@ from .materials import (
     wall_loading_stiffness,
 )
 from .neighbors import NeighborList, allocate_contact_table, contact_table_bytes, estimate_capacity
+from .stats import Statistics, disabled_stats
 from .validation import validate_particles
 
 log = logging.getLogger("warpdem")
@@ -74,9 +75,11 @@ class Simulation:
             the particles (see :mod:`warpdem.layers`).
         device: Warp device, ``"cpu"`` or ``"cuda:0"``; default: Warp's default device.
         use_graph: capture the step in a CUDA graph (CUDA only; default True).
+        statistics: book collision and energy statistics in the step (``sim.statistics``,
+            see :mod:`warpdem.stats`); off by default.
     """
 
-    def __init__(self, config=None, *, device=None, use_graph=True, _particles=None):
+    def __init__(self, config=None, *, device=None, use_graph=True, statistics=False, _particles=None):
         self.config = config if isinstance(config, SimulationConfig) else SimulationConfig.from_mapping(config)
         self.device = wp.get_device(device)
         if _particles is None:
@@ -88,6 +91,11 @@ class Simulation:
         self._valid = True
         self._step = 0
         self._setup(**_particles)
+        self._no_stats = disabled_stats(self.device)
+        self.statistics = None
+        if statistics:
+            self.statistics = Statistics(self, species_count=int(self.particles.species.numpy().max()) + 1)
+            self.statistics.reset()
 
     @classmethod
     def from_particles(
@@ -102,6 +110,7 @@ class Simulation:
         device=None,
         overlap_tolerance=1e-6,
         use_graph=True,
+        statistics=False,
     ) -> "Simulation":
         """Simulation of an explicit particle set (container frame, SI units).
 
@@ -125,7 +134,7 @@ class Simulation:
             species=species,
             overlap_tolerance=overlap_tolerance,
         )
-        return cls(cfg, device=device, use_graph=use_graph, _particles=particles)
+        return cls(cfg, device=device, use_graph=use_graph, statistics=statistics, _particles=particles)
 
     # ------------------------------------------------------------------ setup
     def _setup(self, *, positions, diameters, velocities, angular_velocities, species):
@@ -206,11 +215,11 @@ class Simulation:
                     f"2 (2 r_max + skin) = {self.neighbors.required_box_width():.6g} m"
                 )
         self.wall_contacts = allocate_contact_table(n, len(WALL_NAMES), dev)
-        self._compute_forces(tangential_dt=0.0)
+        self._compute_forces(tangential_dt=0.0, stats=disabled_stats(dev))
         self._check_errors()
 
     # ------------------------------------------------------------ the step
-    def _compute_forces(self, tangential_dt, drive=None, damping_rate=0.0):
+    def _compute_forces(self, tangential_dt, drive=None, damping_rate=0.0, stats=None):
         p = self.particles
         self.neighbors.update(p.position)
         wp.launch(
@@ -219,21 +228,22 @@ class Simulation:
             inputs=[
                 p, self._walls, self.wall_contacts, self._pw, drive or self._drive, self._gravity,
                 damping_rate, self.dt, tangential_dt, self.clock, self.config.guard.penetration_limit, self._errors,
+                stats,
             ],
             device=self.device,
         )
-        wp.launch(kf.pair_forces, self.n, inputs=[p, self._box, self.neighbors.table, self._pp, tangential_dt],
-                  device=self.device)
+        wp.launch(kf.pair_forces, self.n,
+                  inputs=[p, self._box, self.neighbors.table, self._pp, tangential_dt, stats], device=self.device)
 
-    def _launch_step(self, drive, damping_rate):
+    def _launch_step(self, drive, damping_rate, stats):
         p = self.particles
-        wp.launch(ki.kick_drift, self.n, inputs=[p, self.dt], device=self.device)
+        wp.launch(ki.kick_drift, self.n, inputs=[p, self.dt, drive, self.clock, stats], device=self.device)
         wp.launch(ki.advance_clock, 1, inputs=[self.clock], device=self.device)
-        self._compute_forces(self.dt, drive, damping_rate)
+        self._compute_forces(self.dt, drive, damping_rate, stats)
         wp.launch(ki.kick, self.n, inputs=[p, self.dt, self.config.guard.speed_limit, self.clock, self._errors],
                   device=self.device)
 
-    def _advance(self, steps, drive, damping_rate, key):
+    def _advance(self, steps, drive, damping_rate, key, stats):
         if not self._valid:
             raise SimulationError("this simulation stopped on an error earlier; its state is invalid")
         interval = self.config.guard.check_interval
@@ -242,7 +252,7 @@ class Simulation:
             graph = self._graphs.get(key)
             if graph is None:
                 with wp.ScopedCapture(device=self.device, force_module_load=False) as capture:
-                    self._launch_step(drive, damping_rate)
+                    self._launch_step(drive, damping_rate, stats)
                 graph = self._graphs[key] = capture.graph
         done = 0
         while done < steps:
@@ -251,7 +261,7 @@ class Simulation:
                 if graph is not None:
                     wp.capture_launch(graph)
                 else:
-                    self._launch_step(drive, damping_rate)
+                    self._launch_step(drive, damping_rate, stats)
             done += chunk
             self._step += chunk
             self._check_errors()
@@ -260,7 +270,8 @@ class Simulation:
         """Advance n time steps of the vibrated container."""
         if n < 0:
             raise ValueError(f"step count must be >= 0, got {n}")
-        self._advance(int(n), self._drive, 0.0, "vibrate")
+        stats = self.statistics.record if self.statistics is not None else self._no_stats
+        self._advance(int(n), self._drive, 0.0, "vibrate", stats)
 
     def run(self, duration: float | None = None, cycles: float | None = None, *, progress_every: float = 30.0):
         """Advance by ``duration`` seconds or by ``cycles`` drive periods (exactly one of them).
@@ -298,9 +309,11 @@ class Simulation:
         rest relative to the container; the contact histories are kept.
         """
         steps = int(round(duration / self.dt))
-        self._advance(steps, self._rest, float(damping_rate), ("settle", float(damping_rate)))
+        self._advance(steps, self._rest, float(damping_rate), ("settle", float(damping_rate)), self._no_stats)
         self.clock.zero_()
         self._step = 0
+        if self.statistics is not None:
+            self.statistics.reset()
 
     # ------------------------------------------------------------- errors
     def _check_errors(self):
@@ -392,6 +405,35 @@ class Simulation:
         inertia = 1.0 / p.inv_inertia.numpy()
         return 0.5 * float(np.sum(m * np.sum(v * v, axis=1))), 0.5 * float(np.sum(inertia * np.sum(w * w, axis=1)))
 
+    def potential_energy(self) -> float:
+        """Gravitational potential energy sum m g z [J] (container frame, floor at z = 0)."""
+        z = self.particles.position.numpy()[:, 2]
+        return float(np.sum(self.particles.mass.numpy() * self.config.gravity * z))
+
+    def stored_elastic_energy(self) -> float:
+        """Elastic energy of the open contacts [J]: F_n^2/(2 K_u) + |F_t|^2/(2 K_t) (docs/model.md)."""
+        k = self.particles.stiffness.numpy()
+        total = 0.0
+        table = self.neighbors.table
+        n, cap = self.n, table.capacity
+        listed = np.arange(cap)[None, :] < table.count.numpy()[:, None]
+        overlap = table.overlap.numpy()[: n * cap].reshape(n, cap)
+        i, slot = np.nonzero(listed & (overlap > 0))
+        j = table.partner.numpy()[: n * cap].reshape(n, cap)[i, slot]
+        k_pair = k[i] * k[j] / (k[i] + k[j])
+        fn = table.normal_force.numpy()[: n * cap].reshape(n, cap)[i, slot]
+        ft = table.tangential_force.numpy()[: n * cap].reshape(n, cap, 3)[i, slot]
+        total += _contact_energy(fn, ft, overlap[i, slot], k_pair, self.config.particle_particle)
+        walls = self.wall_contacts
+        overlap_w = walls.overlap.numpy().reshape(n, len(WALL_NAMES))
+        open_w = overlap_w > 0
+        iw, _ = np.nonzero(open_w)
+        fnw = walls.normal_force.numpy().reshape(n, len(WALL_NAMES))[open_w]
+        ftw = walls.tangential_force.numpy().reshape(n, len(WALL_NAMES), 3)[open_w]
+        total += _contact_energy(fnw, ftw, overlap_w[open_w], self.particles.wall_stiffness.numpy()[iw],
+                                 self.config.particle_wall)
+        return float(total)
+
     def memory_bytes(self) -> int:
         """Device memory held by the particle state and contact tables [bytes] (excluding the grid)."""
         per_particle = 8 * 3 * 6 + 8 * 6 + 4 + 8 * 3 * 3 + 4  # state, scalars, list buffers, points
@@ -405,3 +447,17 @@ class Simulation:
         return (f"Simulation(n={self.n}, device={self.device}, dt={self.dt:.3g} s, steps={self._step}, "
                 f"box={self.config.box.lengths})")
 
+
+
+def _contact_energy(fn, ft, overlap, k_load, interaction) -> float:
+    """Stored elastic energy [J] of contacts: normal forces fn [N], tangential ft (M, 3) [N], overlaps [m].
+
+    Hysteretic law: F_n^2 / (2 K_u), the energy returned on unloading along K_u. Spring-dashpot:
+    K S^2 / 2 (its force also holds the dashpot part). Tangential: |F_t|^2 / (2 K_t).
+    """
+    if interaction.model == "spring_dashpot":
+        normal = np.sum(0.5 * k_load * overlap**2)
+    else:
+        normal = np.sum(fn**2 / (2 * k_load / interaction.restitution**2))
+    k_t = interaction.tangential_stiffness_ratio * k_load
+    return float(normal + np.sum(np.sum(ft**2, axis=1) / (2 * k_t)))

@@ -1,0 +1,60 @@
+"""Device-side contact statistics, accumulated inside the step (no host copies per step).
+
+Per step and contact, on the contact law's own increments (trapezoidal rule):
+
+    dW_diss  = 1/2 (F_n,old + F_n) dS - 1/2 (F_t,old + F_t) . dS_t     (Eq. 15: -F_ij . v_rel dt)
+    dW_shear = 1/2 (|F_t,old| + |F_t|) |dS_t|                            (Eq. 17, part of dW_diss)
+
+with dS the overlap increment and dS_t the tangential increment of this step; F_t,old is the
+stored force already rotated into the current tangent plane. A particle-particle contact
+books half of its work on each particle, a wall contact all of it on its particle; the
+``owner_*`` arrays book each contact whole on one particle (the pair's row owner), an
+independent path to the same system total. Work of the container's inertial force
+(container frame) is booked in the drift, on the same position increments the
+integrator uses. All interval accumulators are reset by the host at each sample.
+"""
+
+import warp as wp
+
+
+@wp.struct
+class ContactStats:
+    enabled: wp.int32  # 0: nothing is booked
+    species_count: wp.int32  # S; pair collisions are counted per (row particle, partner species)
+    work_diss: wp.array(dtype=wp.float64)  # (N,) attributed dissipated work this interval [J]
+    work_shear: wp.array(dtype=wp.float64)  # (N,) attributed shear work this interval [J]
+    owner_diss: wp.array(dtype=wp.float64)  # (N,) whole-contact dissipated work by owner [J]
+    owner_shear: wp.array(dtype=wp.float64)  # (N,) whole-contact shear work by owner [J]
+    input_work: wp.array(dtype=wp.float64)  # (N,) work of the container's inertial force [J]
+    pair_collisions: wp.array(dtype=wp.int32)  # (N * S,) pair contacts begun, by partner species
+    wall_collisions: wp.array(dtype=wp.int32)  # (N,) wall contacts begun
+
+
+@wp.func
+def contact_work(
+    fn_old: wp.float64, fn: wp.float64, dS: wp.float64, ft_old: wp.vec3d, ft: wp.vec3d, dst: wp.vec3d
+):
+    """(dissipated, shear) work of one contact over one step [J]."""
+    diss = wp.float64(0.5) * (fn_old + fn) * dS - wp.float64(0.5) * wp.dot(ft_old + ft, dst)
+    shear = wp.float64(0.5) * (wp.length(ft_old) + wp.length(ft)) * wp.length(dst)
+    return diss, shear
+
+
+@wp.func
+def book_pair(stats: ContactStats, i: wp.int32, j: wp.int32, diss: wp.float64, shear: wp.float64):
+    """Half of a pair contact's work to each particle; the whole to the row owner i."""
+    half = wp.float64(0.5)
+    wp.atomic_add(stats.work_diss, i, half * diss)
+    wp.atomic_add(stats.work_diss, j, half * diss)
+    wp.atomic_add(stats.work_shear, i, half * shear)
+    wp.atomic_add(stats.work_shear, j, half * shear)
+    stats.owner_diss[i] = stats.owner_diss[i] + diss
+    stats.owner_shear[i] = stats.owner_shear[i] + shear
+
+
+@wp.func
+def book_wall(stats: ContactStats, i: wp.int32, diss: wp.float64, shear: wp.float64):
+    wp.atomic_add(stats.work_diss, i, diss)
+    wp.atomic_add(stats.work_shear, i, shear)
+    stats.owner_diss[i] = stats.owner_diss[i] + diss
+    stats.owner_shear[i] = stats.owner_shear[i] + shear

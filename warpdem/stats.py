@@ -1,0 +1,196 @@
+"""Collision statistics and energy accounting (paper Section 2.3, Eqs. 15-21).
+
+The kernels book, every step and on the contact law's own increments, each contact's
+dissipated work (Eq. 15) and shear work (Eq. 17), the contacts that begin, and the work of
+the container's inertial force (see ``warpdem.kernels.stats``). :class:`Statistics` owns
+those device buffers; :meth:`Statistics.sample` reads and resets them once per output
+interval (one host copy per interval, none per step) and returns an :class:`IntervalSample`.
+
+Energy budget (container frame): with W_diss the cumulative Eq. 15 work,
+
+    KE + PE + W_diss = KE_0 + PE_0 + W_input        (+ residual of the integrator)
+
+W_diss contains the elastic energy still stored in open contacts, so the energy actually
+dissipated is W_diss - (E_stored - E_stored,0), with E_stored = F_n^2/(2 K_u) + |F_t|^2/(2 K_t)
+(F_n^2/(2 K_l) for the spring-dashpot model). W_shear is part of W_diss, never added to it.
+Attribution: half of a particle-particle contact to each particle, all of a wall contact to
+its particle, so per-particle values sum to the system total.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import warp as wp
+
+from .kernels.stats import ContactStats
+
+UNITS = {
+    "time": "s", "interval": "s", "pair_collisions": "1", "wall_collisions": "1",
+    "pair_collision_frequency": "1/s", "wall_collision_frequency": "1/s", "active_pair_contacts": "1",
+    "active_wall_contacts": "1", "dissipated_work": "J", "shear_work": "J", "dissipated_power": "W",
+    "shear_power": "W", "mean_dissipated_power": "W", "mean_shear_power": "W", "input_work": "J",
+    "kinetic_translational": "J", "kinetic_rotational": "J", "potential": "J", "stored_elastic": "J",
+    "cumulative_dissipated_work": "J", "cumulative_shear_work": "J", "cumulative_input_work": "J",
+    "dissipated_energy": "J", "energy_residual": "J",
+}
+
+
+def disabled_stats(device) -> ContactStats:
+    """A ContactStats record that books nothing (statistics off)."""
+    s = ContactStats()
+    s.enabled = 0
+    s.species_count = 1
+    one_f = wp.zeros(1, dtype=wp.float64, device=device)
+    one_i = wp.zeros(1, dtype=wp.int32, device=device)
+    s.work_diss = s.work_shear = s.owner_diss = s.owner_shear = s.input_work = one_f
+    s.pair_collisions = s.wall_collisions = one_i
+    return s
+
+
+@dataclass(frozen=True)
+class IntervalSample:
+    """Statistics of one output interval [t - interval, t]; arrays per particle have shape (N,).
+
+    ``pair_collisions[a, b]``: particle-particle contacts begun between species a and b
+    (symmetric; a contact between a and b != a is counted once in [a, b] and once in [b, a]
+    is NOT done: the matrix is upper-triangular in meaning, see ``pair_collisions_by_type``).
+    """
+
+    time: float
+    interval: float
+    pair_collisions: np.ndarray  # (S, S) begun in the interval, [row species, partner species]
+    wall_collisions: np.ndarray  # (S,) wall contacts begun, by species
+    active_pair_contacts: int
+    active_wall_contacts: int
+    dissipated_work: np.ndarray  # (N,) attributed Eq. 15 work in the interval [J]
+    shear_work: np.ndarray  # (N,) attributed Eq. 17 work in the interval [J]
+    owner_dissipated_work: float  # system total booked whole per contact [J]
+    owner_shear_work: float
+    input_work: float  # work of the inertial force in the interval [J]
+
+    @property
+    def pair_collisions_by_type(self) -> dict[tuple[int, int], int]:
+        """Contacts begun per unordered species pair (a <= b)."""
+        m = self.pair_collisions
+        out = {}
+        for a in range(m.shape[0]):
+            for b in range(a, m.shape[0]):
+                out[(a, b)] = int(m[a, b] + (m[b, a] if b != a else 0))
+        return out
+
+    @property
+    def total_pair_collisions(self) -> int:
+        return int(self.pair_collisions.sum())
+
+    @property
+    def dissipated_power(self) -> np.ndarray:
+        """Per-particle dissipated power, Eq. 18 [W]."""
+        return self.dissipated_work / self.interval
+
+    @property
+    def shear_power(self) -> np.ndarray:
+        """Per-particle shear power, Eq. 19 [W]."""
+        return self.shear_work / self.interval
+
+
+class Statistics:
+    """Device accumulators of one simulation; created by ``Simulation(..., statistics=True)``."""
+
+    def __init__(self, sim, species_count: int):
+        dev = sim.device
+        n = sim.n
+        self.sim = sim
+        self.species_count = int(species_count)
+        s = ContactStats()
+        s.enabled = 1
+        s.species_count = self.species_count
+        s.work_diss = wp.zeros(n, dtype=wp.float64, device=dev)
+        s.work_shear = wp.zeros(n, dtype=wp.float64, device=dev)
+        s.owner_diss = wp.zeros(n, dtype=wp.float64, device=dev)
+        s.owner_shear = wp.zeros(n, dtype=wp.float64, device=dev)
+        s.input_work = wp.zeros(n, dtype=wp.float64, device=dev)
+        s.pair_collisions = wp.zeros(n * self.species_count, dtype=wp.int32, device=dev)
+        s.wall_collisions = wp.zeros(n, dtype=wp.int32, device=dev)
+        self.record = s
+        self._species = sim.particles.species.numpy()
+        self._last_time = sim.time
+        self.cumulative_dissipated = 0.0
+        self.cumulative_shear = 0.0
+        self.cumulative_input = 0.0
+        self._e0 = None
+
+    def reset(self):
+        """Zero the interval accumulators and the cumulative sums; the budget restarts now."""
+        s = self.record
+        for arr in (s.work_diss, s.work_shear, s.owner_diss, s.owner_shear, s.input_work, s.pair_collisions,
+                    s.wall_collisions):
+            arr.zero_()
+        self._last_time = self.sim.time
+        self.cumulative_dissipated = self.cumulative_shear = self.cumulative_input = 0.0
+        self._e0 = self._mechanical()
+
+    def sample(self) -> IntervalSample:
+        """Read and reset the interval accumulators (one host copy)."""
+        s = self.record
+        S = self.species_count
+        sp = self._species
+        pair_rows = s.pair_collisions.numpy().reshape(-1, S)
+        pair = np.zeros((S, S), dtype=np.int64)
+        np.add.at(pair, sp, pair_rows)
+        wall = np.bincount(sp, weights=s.wall_collisions.numpy(), minlength=S).astype(np.int64)
+        diss = s.work_diss.numpy().copy()
+        shear = s.work_shear.numpy().copy()
+        sample = IntervalSample(
+            time=self.sim.time,
+            interval=self.sim.time - self._last_time,
+            pair_collisions=pair,
+            wall_collisions=wall,
+            active_pair_contacts=self._active_pairs(),
+            active_wall_contacts=int(np.count_nonzero(self.sim.wall_contacts.overlap.numpy() > 0)),
+            dissipated_work=diss,
+            shear_work=shear,
+            owner_dissipated_work=float(s.owner_diss.numpy().sum()),
+            owner_shear_work=float(s.owner_shear.numpy().sum()),
+            input_work=float(s.input_work.numpy().sum()),
+        )
+        self.cumulative_dissipated += float(diss.sum())
+        self.cumulative_shear += float(shear.sum())
+        self.cumulative_input += sample.input_work
+        for arr in (s.work_diss, s.work_shear, s.owner_diss, s.owner_shear, s.input_work, s.pair_collisions,
+                    s.wall_collisions):
+            arr.zero_()
+        self._last_time = self.sim.time
+        return sample
+
+    def _active_pairs(self) -> int:
+        table = self.sim.neighbors.table
+        n, cap = self.sim.n, table.capacity
+        listed = np.arange(cap)[None, :] < table.count.numpy()[:, None]
+        return int(np.count_nonzero(listed & (table.overlap.numpy()[: n * cap].reshape(n, cap) > 0)))
+
+    def _mechanical(self):
+        trans, rot = self.sim.kinetic_energy()
+        return trans + rot + self.sim.potential_energy(), self.sim.stored_elastic_energy()
+
+    def energy_budget(self) -> dict[str, float]:
+        """Energy terms [J] since the last :meth:`reset` (call right after :meth:`sample`)."""
+        if self._e0 is None:
+            raise RuntimeError("call Statistics.reset() before the run whose budget you want")
+        trans, rot = self.sim.kinetic_energy()
+        pe = self.sim.potential_energy()
+        stored = self.sim.stored_elastic_energy()
+        (mech0, stored0) = self._e0
+        residual = trans + rot + pe + self.cumulative_dissipated - mech0 - self.cumulative_input
+        return {
+            "kinetic_translational": trans,
+            "kinetic_rotational": rot,
+            "potential": pe,
+            "stored_elastic": stored,
+            "cumulative_dissipated_work": self.cumulative_dissipated,
+            "cumulative_shear_work": self.cumulative_shear,
+            "cumulative_input_work": self.cumulative_input,
+            "dissipated_energy": self.cumulative_dissipated - (stored - stored0),
+            "energy_residual": residual,
+        }
