@@ -51,11 +51,13 @@ def disabled_stats(device) -> ContactStats:
 
 @dataclass(frozen=True)
 class IntervalSample:
-    """Statistics of one output interval [t - interval, t]; arrays per particle have shape (N,).
+    """Statistics of one output interval [t - interval, t]; per-particle arrays have shape (N,).
 
-    ``pair_collisions[a, b]``: particle-particle contacts begun between species a and b
-    (symmetric; a contact between a and b != a is counted once in [a, b] and once in [b, a]
-    is NOT done: the matrix is upper-triangular in meaning, see ``pair_collisions_by_type``).
+    ``pair_collisions[a, b]`` counts the particle-particle contacts begun in the interval whose
+    record-owning particle (the lower index) is of species a and whose partner is of species b;
+    ``pair_collisions_by_type`` folds it into unordered species pairs. A contact "begins" when
+    its overlap turns positive with no history; a contact that opens (S <= 0) and closes again
+    counts again (chatter counts every closing).
     """
 
     time: float
@@ -194,3 +196,85 @@ class Statistics:
             "dissipated_energy": self.cumulative_dissipated - (stored - stored0),
             "energy_residual": residual,
         }
+
+
+class StatisticsRecorder:
+    """Time series of samples and energy budgets, with per-cycle peaks and HDF5 output.
+
+    Usage: ``rec = StatisticsRecorder(sim.statistics)``; every output interval call
+    ``rec.record()``; then ``rec.series`` (dict of numpy arrays, units in :data:`UNITS`),
+    ``rec.cycle_peaks(period)`` and ``rec.write(h5_group)``.
+    """
+
+    def __init__(self, statistics: Statistics):
+        self.statistics = statistics
+        self._rows: list[dict] = []
+
+    def record(self) -> IntervalSample:
+        sample = self.statistics.sample()
+        budget = self.statistics.energy_budget()
+        n = len(sample.dissipated_work)
+        dt = sample.interval if sample.interval > 0 else float("nan")
+        row = {
+            "step": self.statistics.sim.steps,
+            "time": sample.time,
+            "interval": sample.interval,
+            "pair_collisions": sample.total_pair_collisions,
+            "wall_collisions": int(sample.wall_collisions.sum()),
+            "pair_collision_frequency": sample.total_pair_collisions / dt,
+            "wall_collision_frequency": int(sample.wall_collisions.sum()) / dt,
+            "active_pair_contacts": sample.active_pair_contacts,
+            "active_wall_contacts": sample.active_wall_contacts,
+            "dissipated_work": float(sample.dissipated_work.sum()),
+            "shear_work": float(sample.shear_work.sum()),
+            "dissipated_power": float(sample.dissipated_work.sum()) / dt,
+            "shear_power": float(sample.shear_work.sum()) / dt,
+            "mean_dissipated_power": float(sample.dissipated_work.sum()) / dt / n,
+            "mean_shear_power": float(sample.shear_work.sum()) / dt / n,
+            "input_work": sample.input_work,
+            **budget,
+        }
+        for (a, b), count in sample.pair_collisions_by_type.items():
+            row[f"pair_collisions_{a}_{b}"] = count
+        self._rows.append(row)
+        return sample
+
+    @property
+    def series(self) -> dict[str, np.ndarray]:
+        keys = self._rows[0].keys() if self._rows else []
+        return {k: np.array([r.get(k, 0) for r in self._rows]) for k in keys}
+
+    def cycle_peaks(self, period: float, quantities=("pair_collision_frequency", "dissipated_power")):
+        """Per drive cycle: the peak of each quantity and the phase (0-1) of the sample holding it.
+
+        A sample belongs to the cycle containing the midpoint of its interval.
+        """
+        series = self.series
+        mid = series["time"] - 0.5 * series["interval"]
+        cycle = np.floor(mid / period).astype(int)
+        out = {"cycle": np.unique(cycle)}
+        for q in quantities:
+            peaks, phases = [], []
+            for c in out["cycle"]:
+                sel = np.flatnonzero(cycle == c)
+                k = sel[np.argmax(series[q][sel])]
+                peaks.append(series[q][k])
+                phases.append((mid[k] / period) % 1.0)
+            out[f"peak_{q}"] = np.array(peaks)
+            out[f"peak_{q}_phase"] = np.array(phases)
+        return out
+
+    def write(self, group):
+        """Write each series as H5MD observables: ``group/<name>/{step,time,value}`` with a unit attribute."""
+        series = self.series
+        for name, values in series.items():
+            if name in ("step", "time"):
+                continue
+            g = group.require_group(name)
+            for key, data in (("step", series["step"]), ("time", series["time"]), ("value", values)):
+                if key in g:
+                    del g[key]
+                g.create_dataset(key, data=data)
+            g["time"].attrs["unit"] = "s"
+            unit = UNITS.get(name, "1")
+            g["value"].attrs["unit"] = unit
