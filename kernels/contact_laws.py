@@ -122,3 +122,18 @@ def coulomb_tangential(
         if tlen > wp.float64(0.0):
             ft = trial * (mu_dynamic * fn_pos / tlen)
     return ft, new_sliding
+
+
+@wp.func
+def stored_energy(p: InteractionParams, S: wp.float64, fn: wp.float64, ft: wp.vec3d, k_load: wp.float64):
+    """Elastic energy held by an open contact [J].
+
+    Hysteretic: F_n^2 / (2 K_u) (returned on unloading along K_u); spring-dashpot: K S^2 / 2;
+    tangential: |F_t|^2 / (2 K_t).
+    """
+    normal = wp.float64(0.0)
+    if p.model == NORMAL_SPRING_DASHPOT:
+        normal = wp.float64(0.5) * k_load * S * S
+    else:
+        normal = fn * fn * p.restitution * p.restitution / (wp.float64(2.0) * k_load)
+    return normal + wp.dot(ft, ft) / (wp.float64(2.0) * p.tangential_ratio * k_load)

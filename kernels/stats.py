@@ -16,6 +16,9 @@ integrator uses. All interval accumulators are reset by the host at each sample.
 
 import warp as wp
 
+from .contact_laws import InteractionParams, stored_energy
+from .state import ContactTable, Particles
+
 
 @wp.struct
 class ContactStats:
@@ -58,3 +61,41 @@ def book_wall(stats: ContactStats, i: wp.int32, diss: wp.float64, shear: wp.floa
     wp.atomic_add(stats.work_shear, i, shear)
     stats.owner_diss[i] = stats.owner_diss[i] + diss
     stats.owner_shear[i] = stats.owner_shear[i] + shear
+
+
+@wp.kernel
+def open_contact_energy(
+    particles: Particles,
+    contacts: ContactTable,
+    wall_contacts: ContactTable,
+    pp: InteractionParams,
+    pw: InteractionParams,
+    energy: wp.array(dtype=wp.float64),
+    open_pairs: wp.array(dtype=wp.int32),
+    open_walls: wp.array(dtype=wp.int32),
+):
+    """Per particle (row): stored elastic energy of its open contacts [J] and their counts."""
+    i = wp.tid()
+    e = wp.float64(0.0)
+    ki = particles.stiffness[i]
+    cap = contacts.capacity
+    n_pairs = wp.int32(0)
+    for k in range(contacts.count[i]):
+        slot = i * cap + k
+        S = contacts.overlap[slot]
+        if S > wp.float64(0.0):
+            kj = particles.stiffness[contacts.partner[slot]]
+            e += stored_energy(pp, S, contacts.normal_force[slot], contacts.tangential_force[slot], ki * kj / (ki + kj))
+            n_pairs += 1
+    n_walls = wp.int32(0)
+    wcap = wall_contacts.capacity
+    for w in range(wcap):
+        slot = i * wcap + w
+        S = wall_contacts.overlap[slot]
+        if S > wp.float64(0.0):
+            e += stored_energy(pw, S, wall_contacts.normal_force[slot], wall_contacts.tangential_force[slot],
+                               particles.wall_stiffness[i])
+            n_walls += 1
+    energy[i] = e
+    open_pairs[i] = n_pairs
+    open_walls[i] = n_walls

@@ -29,6 +29,7 @@ from .errors import ContactCapacityError, ParticleInputError, SimulationError
 from .kernels import errors as kerr
 from .kernels import forces as kf
 from .kernels import integrate as ki
+from .kernels import stats as kstats
 from .kernels.contact_laws import InteractionParams
 from .kernels.drive import Drive
 from .kernels.errors import ErrorFlags
@@ -90,6 +91,7 @@ class Simulation:
         self._graphs = {}
         self._valid = True
         self._step = 0
+        self._open_buffers = None
         self._setup(**_particles)
         self._no_stats = disabled_stats(self.device)
         self.statistics = None
@@ -410,29 +412,22 @@ class Simulation:
         z = self.particles.position.numpy()[:, 2]
         return float(np.sum(self.particles.mass.numpy() * self.config.gravity * z))
 
+    def open_contacts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per particle: stored elastic energy of the contacts it owns [J], open pair contacts it
+        owns (pairs are owned by the lower index) and open wall contacts; computed on the device."""
+        if self._open_buffers is None:
+            self._open_buffers = (wp.zeros(self.n, dtype=wp.float64, device=self.device),
+                                  wp.zeros(self.n, dtype=wp.int32, device=self.device),
+                                  wp.zeros(self.n, dtype=wp.int32, device=self.device))
+        energy, pairs, walls = self._open_buffers
+        wp.launch(kstats.open_contact_energy, self.n,
+                  inputs=[self.particles, self.neighbors.table, self.wall_contacts, self._pp, self._pw,
+                          energy, pairs, walls], device=self.device)
+        return energy.numpy(), pairs.numpy(), walls.numpy()
+
     def stored_elastic_energy(self) -> float:
         """Elastic energy of the open contacts [J]: F_n^2/(2 K_u) + |F_t|^2/(2 K_t) (docs/model.md)."""
-        k = self.particles.stiffness.numpy()
-        total = 0.0
-        table = self.neighbors.table
-        n, cap = self.n, table.capacity
-        listed = np.arange(cap)[None, :] < table.count.numpy()[:, None]
-        overlap = table.overlap.numpy()[: n * cap].reshape(n, cap)
-        i, slot = np.nonzero(listed & (overlap > 0))
-        j = table.partner.numpy()[: n * cap].reshape(n, cap)[i, slot]
-        k_pair = k[i] * k[j] / (k[i] + k[j])
-        fn = table.normal_force.numpy()[: n * cap].reshape(n, cap)[i, slot]
-        ft = table.tangential_force.numpy()[: n * cap].reshape(n, cap, 3)[i, slot]
-        total += _contact_energy(fn, ft, overlap[i, slot], k_pair, self.config.particle_particle)
-        walls = self.wall_contacts
-        overlap_w = walls.overlap.numpy().reshape(n, len(WALL_NAMES))
-        open_w = overlap_w > 0
-        iw, _ = np.nonzero(open_w)
-        fnw = walls.normal_force.numpy().reshape(n, len(WALL_NAMES))[open_w]
-        ftw = walls.tangential_force.numpy().reshape(n, len(WALL_NAMES), 3)[open_w]
-        total += _contact_energy(fnw, ftw, overlap_w[open_w], self.particles.wall_stiffness.numpy()[iw],
-                                 self.config.particle_wall)
-        return float(total)
+        return float(self.open_contacts()[0].sum())
 
     def memory_bytes(self) -> int:
         """Device memory held by the particle state and contact tables [bytes] (excluding the grid)."""
@@ -448,16 +443,3 @@ class Simulation:
                 f"box={self.config.box.lengths})")
 
 
-
-def _contact_energy(fn, ft, overlap, k_load, interaction) -> float:
-    """Stored elastic energy [J] of contacts: normal forces fn [N], tangential ft (M, 3) [N], overlaps [m].
-
-    Hysteretic law: F_n^2 / (2 K_u), the energy returned on unloading along K_u. Spring-dashpot:
-    K S^2 / 2 (its force also holds the dashpot part). Tangential: |F_t|^2 / (2 K_t).
-    """
-    if interaction.model == "spring_dashpot":
-        normal = np.sum(0.5 * k_load * overlap**2)
-    else:
-        normal = np.sum(fn**2 / (2 * k_load / interaction.restitution**2))
-    k_t = interaction.tangential_stiffness_ratio * k_load
-    return float(normal + np.sum(np.sum(ft**2, axis=1) / (2 * k_t)))

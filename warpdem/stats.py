@@ -144,13 +144,14 @@ class Statistics:
         wall = np.bincount(sp, weights=s.wall_collisions.numpy(), minlength=S).astype(np.int64)
         diss = s.work_diss.numpy().copy()
         shear = s.work_shear.numpy().copy()
+        _, open_pairs, open_walls = self.sim.open_contacts()
         sample = IntervalSample(
             time=self.sim.time,
             interval=self.sim.time - self._last_time,
             pair_collisions=pair,
             wall_collisions=wall,
-            active_pair_contacts=self._active_pairs(),
-            active_wall_contacts=int(np.count_nonzero(self.sim.wall_contacts.overlap.numpy() > 0)),
+            active_pair_contacts=int(open_pairs.sum()),
+            active_wall_contacts=int(open_walls.sum()),
             dissipated_work=diss,
             shear_work=shear,
             owner_dissipated_work=float(s.owner_diss.numpy().sum()),
@@ -165,12 +166,6 @@ class Statistics:
             arr.zero_()
         self._last_time = self.sim.time
         return sample
-
-    def _active_pairs(self) -> int:
-        table = self.sim.neighbors.table
-        n, cap = self.sim.n, table.capacity
-        listed = np.arange(cap)[None, :] < table.count.numpy()[:, None]
-        return int(np.count_nonzero(listed & (table.overlap.numpy()[: n * cap].reshape(n, cap) > 0)))
 
     def _mechanical(self):
         trans, rot = self.sim.kinetic_energy()
