@@ -9,5 +9,5 @@ nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv | tee "$OUT
 if [ "${RUN_TESTS:-1}" = 1 ]; then
   python3 -m pytest -q -p no:cacheprovider ${TESTS:-tests} -k "cuda" 2>&1 | tail -25 | tee "$OUT/pytest_cuda.txt"
 fi
-python3 -m warpdem.bench --device cuda:0 --cases ${CASES:-mono binary} --warmup ${WARMUP:-3000} \
+python3 -m warpdem.bench --device cuda:0 --cases ${CASES:-mono binary} --variants ${VARIANTS:-graph nograph stats} --warmup ${WARMUP:-3000} \
   --steps ${STEPS:-3000} ${BENCH_ARGS:-} --json "$OUT/bench.json" 2>&1 | grep -v "^Module" | tee "$OUT/bench.txt"

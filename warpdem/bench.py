@@ -11,6 +11,7 @@ CPU-sized runs. Timings exclude compilation and the settling warm-up.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import time
 
@@ -26,13 +27,13 @@ CASES = {
 }
 
 
-def build(case: str, edge: float, device, gamma=4.0, frequency=40.0, use_graph=True):
+def build(case: str, edge: float, device, gamma=4.0, frequency=40.0, use_graph=True, statistics=False):
     config = {
         "container": {"size": [edge, edge, 0.12]},
         "vibration": {"gamma": gamma, "frequency": frequency},
-        "particles": {"layers": CASES[case], "delta": 0.005, "jitter": 0.001, "seed": 1},
+        "particles": {"layers": CASES[case], "delta": 0.002, "jitter": 0.0005, "seed": 1},
     }
-    return Simulation(config, device=device, use_graph=use_graph)
+    return Simulation(config, device=device, use_graph=use_graph, statistics=statistics)
 
 
 def active_contacts(sim) -> int:
@@ -51,10 +52,10 @@ def _device_bytes(device):
     return None
 
 
-def measure(case, edge, device, warmup, steps, use_graph=True):
+def measure(case, edge, device, warmup, steps, variant="graph"):
     t0 = time.perf_counter()
     before = _device_bytes(device)
-    sim = build(case, edge, device, use_graph=use_graph)
+    sim = build(case, edge, device, use_graph=variant != "nograph", statistics=variant == "stats")
     sim.step(warmup)
     wp.synchronize_device(sim.device)
     setup = time.perf_counter() - t0
@@ -68,6 +69,7 @@ def measure(case, edge, device, warmup, steps, use_graph=True):
     measured = (after - before) / sim.n if before is not None else None
     return {
         "case": case,
+        "variant": variant,
         "edge_m": edge,
         "particles": sim.n,
         "device": str(sim.device) + (f" ({sim.device.name})" if sim.device.is_cuda else ""),
@@ -93,21 +95,23 @@ def main(argv=None):
     parser.add_argument("--edge", type=float, nargs="+", default=[0.02], help="box edge(s) [m]")
     parser.add_argument("--warmup", type=int, default=2000)
     parser.add_argument("--steps", type=int, default=2000)
-    parser.add_argument("--no-graph", action="store_true", help="launch kernels one by one (no CUDA graph)")
+    parser.add_argument("--variants", nargs="+", default=["graph"], choices=["graph", "nograph", "stats"],
+                        help="graph: CUDA graph replay; nograph: kernel launches one by one; stats: graph with "
+                             "collision/energy statistics on")
     parser.add_argument("--json", default=None, help="write the results to this file")
     args = parser.parse_args(argv)
     wp.config.quiet = True
     rows = []
-    header = f"{'case':8s} {'edge m':>7s} {'N':>8s} {'p-steps/s':>11s} {'steps/s':>9s} {'contacts/p':>10s} " \
+    header = f"{'case':8s} {'variant':8s} {'edge m':>7s} {'N':>8s} {'p-steps/s':>11s} {'steps/s':>9s} {'contacts/p':>10s} " \
              f"{'rebuilds':>8s} {'B/particle':>10s} {'GPU B/p':>8s}  device"
     print(header, flush=True)
-    for case in args.cases:
-        for edge in args.edge:
-            r = measure(case, edge, args.device, args.warmup, args.steps, use_graph=not args.no_graph)
-            rows.append(r)
-            print(f"{r['case']:8s} {r['edge_m']:7.4f} {r['particles']:8d} {r['particle_steps_per_s']:11.3e} "
-                  f"{r['steps_per_s']:9.1f} {r['contacts_per_particle']:10.2f} {r['rebuilds']:8d} "
-                  f"{r['bytes_per_particle']:10.0f} {(r['measured_device_bytes_per_particle'] or 0):8.0f}  {r['device']}", flush=True)
+    for case, edge, variant in itertools.product(args.cases, args.edge, args.variants):
+        r = measure(case, edge, args.device, args.warmup, args.steps, variant)
+        rows.append(r)
+        print(f"{r['case']:8s} {r['variant']:8s} {r['edge_m']:7.4f} {r['particles']:8d} "
+              f"{r['particle_steps_per_s']:11.3e} {r['steps_per_s']:9.1f} {r['contacts_per_particle']:10.2f} "
+              f"{r['rebuilds']:8d} {r['bytes_per_particle']:10.0f} "
+              f"{(r['measured_device_bytes_per_particle'] or 0):8.0f}  {r['device']}", flush=True)
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(rows, fh, indent=2)
