@@ -32,7 +32,7 @@ def spheres_per_row(length: float, diameter: float) -> int:
     return int(math.ceil(length / diameter - 1e-12)) - 1
 
 
-def stratified_layers(lengths, periodic, layers: Sequence[Layer], *, delta=0.005, jitter=0.0, seed=0):
+def stratified_layers(lengths, periodic, layers: Sequence[Layer], *, delta=0.002, jitter=0.0, seed=0):
     """Positions [m], diameters [m] and species of stacked square-lattice layers.
 
     Raises ConfigError when a layer does not fit the box or the jitter could create overlaps.
@@ -101,7 +101,7 @@ def particles_from_config(config):
         raise ConfigError(f"unknown key(s) {sorted(unknown)} in 'particles' (allowed: layers, delta, jitter, seed)")
     x, d, s = stratified_layers(
         config.box.lengths, config.box.periodic, layers_from_mapping(section.get("layers")),
-        delta=float(section.get("delta", 0.005)), jitter=float(section.get("jitter", 0.0)),
+        delta=float(section.get("delta", 0.002)), jitter=float(section.get("jitter", 0.0)),
         seed=int(section.get("seed", 0)),
     )
     zeros = np.zeros_like(x)
