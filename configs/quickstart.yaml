@@ -16,3 +16,9 @@ particles:
   delta: 0.005
   jitter: 0.002
   seed: 1
+time:
+  cycles: 3
+output:
+  snapshots_per_cycle: 8
+  observables_per_cycle: 32
+  checkpoint_every_cycles: 1

@@ -40,8 +40,23 @@ DEFAULT_DT_FRACTION = 1.0 / 50.0
 
 @dataclass(frozen=True)
 class TimeConfig:
-    dt: float | None = None
+    dt: float | None = None  # [s]; None = dt_fraction x shortest contact time
     dt_fraction: float = DEFAULT_DT_FRACTION
+    duration: float | None = None  # [s] of vibration (exclusive with cycles)
+    cycles: float | None = None  # drive periods of vibration (exclusive with duration)
+    settle_time: float = 0.0  # [s] with the container at rest and the settling drag on
+    settle_damping: float = 3000.0  # settling drag rate [1/s] (force -rate m v)
+
+
+@dataclass(frozen=True)
+class OutputConfig:
+    snapshots_per_cycle: int = 8  # frames at equally spaced phases of every cycle (0 = none)
+    snapshot_every_cycles: int = 1  # take the phase frames every n-th cycle
+    landing_snapshots: bool = True  # a frame when the falling layer first touches the floor again
+    observables_per_cycle: int = 32  # samples of the time series per cycle
+    compression: str = "gzip"  # "gzip", "lzf" or "none"
+    checkpoint_every_cycles: float = 5.0  # 0 = only at the end
+    velocities: bool = True  # write velocity and angular_velocity with every frame
 
 
 @dataclass(frozen=True)
@@ -69,7 +84,12 @@ class SimulationConfig:
     time: TimeConfig = field(default_factory=TimeConfig)
     neighbors: NeighborConfig = field(default_factory=NeighborConfig)
     guard: GuardConfig = field(default_factory=GuardConfig)
+    output: OutputConfig = field(default_factory=OutputConfig)
     particles: Mapping | None = None  # particle generator section (warpdem.layers)
+    name: str = "run"
+    device: str | None = None  # None: Warp's default device
+    seed: int = 0
+    statistics: bool = False
 
     @classmethod
     def from_mapping(cls, mapping: Mapping | None) -> "SimulationConfig":
@@ -96,17 +116,43 @@ class SimulationConfig:
             time=_dataclass(TimeConfig, mapping.get("time"), TimeConfig(), "time"),
             neighbors=_dataclass(NeighborConfig, mapping.get("neighbors"), NeighborConfig(), "neighbors"),
             guard=_dataclass(GuardConfig, mapping.get("guard"), GuardConfig(), "guard"),
+            output=_dataclass(OutputConfig, mapping.get("output"), OutputConfig(), "output"),
             particles=mapping.get("particles"),
+            name=_string(mapping.get("name", "run"), "name"),
+            device=None if mapping.get("device") is None else _string(mapping["device"], "device"),
+            seed=_integer(mapping.get("seed", 0), "seed", minimum=0),
+            statistics=_boolean(mapping.get("statistics", False), "statistics"),
         )
         _check_ranges(config)
         return config
 
 
-_INTEGER_KEYS = {"check_interval", "capacity"}
-_OPTIONAL_KEYS = {"dt", "skin", "capacity"}  # null means "choose automatically"
+_INTEGER_KEYS = {"check_interval", "capacity", "snapshots_per_cycle", "snapshot_every_cycles",
+                 "observables_per_cycle"}
+_ZERO_ALLOWED = {"snapshots_per_cycle"}
+_OPTIONAL_KEYS = {"dt", "skin", "capacity", "duration", "cycles"}  # null means "automatic" / "not given"
 _TOP_KEYS = {
-    "container", "vibration", "gravity", "materials", "interactions", "time", "neighbors", "guard", "particles",
+    "container", "vibration", "gravity", "materials", "interactions", "time", "neighbors", "guard", "output",
+    "particles", "name", "device", "seed", "statistics",
 }
+
+
+def _string(value, path):
+    if not isinstance(value, str) or not value:
+        raise ConfigError(f"'{path}' must be a non-empty string, got {value!r}")
+    return value
+
+
+def _integer(value, path, minimum=0):
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise ConfigError(f"'{path}' must be an integer >= {minimum}, got {value!r}")
+    return value
+
+
+def _boolean(value, path):
+    if not isinstance(value, bool):
+        raise ConfigError(f"'{path}' must be true or false, got {value!r}")
+    return value
 
 
 def _reject_unknown(mapping, allowed, path):
@@ -153,10 +199,10 @@ def _dataclass(cls, value, default, path):
         if key in _INTEGER_KEYS:
             if item is None and key in _OPTIONAL_KEYS:
                 kwargs[key] = None
-            elif isinstance(item, bool) or not isinstance(item, int) or item < 1:
-                raise ConfigError(f"'{path}.{key}' must be a positive integer, got {item!r}")
             else:
-                kwargs[key] = item
+                kwargs[key] = _integer(item, f"{path}.{key}", minimum=0 if key in _ZERO_ALLOWED else 1)
+        elif isinstance(current, bool):
+            kwargs[key] = _boolean(item, f"{path}.{key}")
         elif isinstance(current, str):
             if not isinstance(item, str):
                 raise ConfigError(f"'{path}.{key}' must be a string, got {item!r}")
@@ -236,3 +282,113 @@ def _check_ranges(config):
         raise ConfigError(f"'neighbors.skin' = {config.neighbors.skin}: must be > 0 [m]")
     if config.guard.penetration_limit <= 0 or config.guard.speed_limit <= 0:
         raise ConfigError("'guard.penetration_limit' and 'guard.speed_limit' must be > 0")
+    t = config.time
+    if t.duration is not None and t.cycles is not None:
+        raise ConfigError("'time.duration' [s] and 'time.cycles' are exclusive: give one of them")
+    if t.cycles is not None and config.vibration.frequency <= 0:
+        raise ConfigError("'time.cycles' needs 'vibration.frequency' > 0 [Hz]")
+    if config.output.compression not in ("gzip", "lzf", "none"):
+        raise ConfigError(f"'output.compression' = {config.output.compression!r}: must be gzip, lzf or none")
+    lengths = config.box.lengths
+    if lengths[2] <= 0 or min(lengths) <= 0:
+        raise ConfigError("'container.size' entries must be > 0 [m]")
+
+
+# ---------------------------------------------------------------- files and overrides
+def resolved_mapping(config: SimulationConfig) -> dict:
+    """The fully resolved config in the schema's layout (every default filled in, amplitude in m)."""
+    def plain(obj):
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(obj).items()}
+
+    vib = config.vibration
+    return {
+        "name": config.name,
+        "device": config.device,
+        "seed": config.seed,
+        "statistics": config.statistics,
+        "container": {"size": list(config.box.lengths), "periodic": list(config.box.periodic), "lid": config.box.lid},
+        "vibration": {"amplitude": vib.amplitude, "frequency": vib.frequency, "phase": vib.phase,
+                      "ramp_cycles": vib.ramp_cycles},
+        "gravity": config.gravity,
+        "materials": {"particle": plain(config.particle_material), "wall": plain(config.wall_material)},
+        "interactions": {"particle_particle": plain(config.particle_particle),
+                         "particle_wall": plain(config.particle_wall)},
+        "time": plain(config.time),
+        "neighbors": plain(config.neighbors),
+        "guard": plain(config.guard),
+        "output": plain(config.output),
+        "particles": _plain_particles(config.particles),
+    }
+
+
+def _plain_particles(section):
+    if section is None:
+        return None
+    import copy
+
+    return copy.deepcopy(dict(section))
+
+
+#: Keys that change the physics: a run may only be resumed with these unchanged.
+_NON_PHYSICS = {"name", "device", "output", "statistics"}
+
+
+def physics_hash(config: SimulationConfig) -> str:
+    """SHA-256 of the resolved config without output, device, name and run length."""
+    import hashlib
+    import json
+
+    mapping = {k: v for k, v in resolved_mapping(config).items() if k not in _NON_PHYSICS}
+    mapping["time"] = {k: v for k, v in mapping["time"].items() if k not in ("duration", "cycles")}
+    return hashlib.sha256(json.dumps(mapping, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def apply_override(mapping: dict, assignment: str) -> dict:
+    """Apply ``key.sub=value`` (value parsed as YAML) to a nested mapping, in place."""
+    import yaml
+
+    if "=" not in assignment:
+        raise ConfigError(f"--set expects key.sub=value, got {assignment!r}")
+    path, raw = assignment.split("=", 1)
+    keys = [k for k in path.strip().split(".") if k]
+    if not keys:
+        raise ConfigError(f"--set expects key.sub=value, got {assignment!r}")
+    try:
+        value = yaml.safe_load(raw)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"--set {path}: cannot parse value {raw!r}: {exc}") from None
+    node = mapping
+    for key in keys[:-1]:
+        child = node.get(key)
+        if child is None:
+            child = node[key] = {}
+        if not isinstance(child, dict):
+            raise ConfigError(f"--set {path}: '{key}' is not a section")
+        node = child
+    node[keys[-1]] = value
+    return mapping
+
+
+def load_mapping(path, overrides=()) -> dict:
+    """Parse a YAML config file and apply ``--set`` overrides; raises ConfigError."""
+    import yaml
+
+    try:
+        with open(path) as fh:
+            mapping = yaml.safe_load(fh)
+    except FileNotFoundError:
+        raise ConfigError(f"config file not found: {path}") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path} is not valid YAML: {exc}") from None
+    if mapping is None:
+        mapping = {}
+    if not isinstance(mapping, dict):
+        raise ConfigError(f"{path}: the top level must be a mapping of sections, got {type(mapping).__name__}")
+    for assignment in overrides:
+        apply_override(mapping, assignment)
+    return mapping
+
+
+def load_config(path, overrides=()) -> SimulationConfig:
+    """Load, override and validate a YAML config file."""
+    return SimulationConfig.from_mapping(load_mapping(path, overrides))
