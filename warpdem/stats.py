@@ -123,6 +123,19 @@ class Statistics:
         self.cumulative_input = 0.0
         self._e0 = None
 
+    def state_dict(self) -> dict:
+        """Host-side cumulative sums and budget origin (for checkpoints)."""
+        return {"last_time": self._last_time, "cumulative_dissipated": self.cumulative_dissipated,
+                "cumulative_shear": self.cumulative_shear, "cumulative_input": self.cumulative_input,
+                "e0": list(self._e0) if self._e0 is not None else None}
+
+    def load_state_dict(self, state: dict):
+        self._last_time = state["last_time"]
+        self.cumulative_dissipated = state["cumulative_dissipated"]
+        self.cumulative_shear = state["cumulative_shear"]
+        self.cumulative_input = state["cumulative_input"]
+        self._e0 = tuple(state["e0"]) if state["e0"] is not None else None
+
     def reset(self):
         """Zero the interval accumulators and the cumulative sums; the budget restarts now."""
         s = self.record

@@ -1,0 +1,55 @@
+"""Checkpoint and restart: a resumed CPU run is bitwise identical to an uninterrupted one."""
+
+import numpy as np
+import pytest
+
+import warpdem
+from warpdem.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
+
+from util import D
+
+CFG = {"container": {"size": [6 * D, 6 * D, 10 * D]}, "vibration": {"gamma": 3.0, "frequency": 300.0},
+       "particles": {"layers": [{"diameter": D, "count": 2}, {"diameter": 0.5 * D, "count": 1, "species": 1}],
+                     "delta": 0.002, "jitter": 0.0008, "seed": 9},
+       "neighbors": {"skin": 1e-6}}  # small skin: the window crosses several rebuilds
+
+
+def _agitated():
+    """The lattice of CFG with random velocities (0.05 m/s), so that particles move apart."""
+    from warpdem.layers import particles_from_config
+
+    cfg = warpdem.SimulationConfig.from_mapping(CFG)
+    p = particles_from_config(cfg)
+    v = np.random.default_rng(3).normal(0, 0.05, p["positions"].shape)
+    return warpdem.Simulation.from_particles(cfg, positions=p["positions"], diameters=p["diameters"],
+                                             velocities=v, species=p["species"], device="cpu", statistics=True)
+
+
+def test_resume_is_bitwise_identical(tmp_path):
+    reference = _agitated()
+    reference.step(6000)
+    first = _agitated()
+    first.step(2500)
+    save_checkpoint(first, tmp_path / "c.npz")
+    resumed = _agitated()
+    meta = load_checkpoint(resumed, tmp_path / "c.npz")
+    assert meta["step"] == 2500 and resumed.steps == 2500
+    resumed.step(3500)
+    assert reference.neighbor_rebuilds > 2, "the run must cross neighbour-list rebuilds"
+    a, b = reference.state(), resumed.state()
+    for key in a:
+        assert np.array_equal(a[key], b[key]), key
+    assert np.array_equal(reference.neighbors.table.tangential_force.numpy(),
+                          resumed.neighbors.table.tangential_force.numpy())
+    sa, sb = reference.statistics.sample(), resumed.statistics.sample()
+    assert np.array_equal(sa.dissipated_work, sb.dissipated_work)
+
+
+def test_resume_with_changed_physics_is_refused(tmp_path):
+    sim = warpdem.Simulation(CFG, device="cpu")
+    sim.step(10)
+    save_checkpoint(sim, tmp_path / "c.npz")
+    changed = dict(CFG, interactions={"particle_particle": {"restitution": 0.8}})
+    with pytest.raises(CheckpointError, match="different physics config"):
+        load_checkpoint(warpdem.Simulation(changed, device="cpu"), tmp_path / "c.npz")
+    assert not (tmp_path / "c.npz.tmp").exists()

@@ -1,0 +1,97 @@
+"""Checkpoints: the complete device state of a Simulation in one .npz file, written atomically.
+
+Contents: particle state and the forces of the current step (velocity Verlet needs them),
+the pair contact table (partners, F_n, S, F_t, sliding) with the neighbour list's reference
+positions and rebuild bookkeeping, the wall contact table, the device clock, statistics
+accumulators, plus metadata: step, time, dt, config physics hash, warpdem and warp versions.
+Everything float64 stays float64, so on CPU a resumed run is bitwise identical to an
+uninterrupted one. The file is written to ``<path>.tmp`` and renamed over ``path``, so a
+checkpoint on disk is always complete.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import warp as wp
+
+from ._version import __version__
+from .config import physics_hash
+from .errors import WarpdemError
+
+
+class CheckpointError(WarpdemError):
+    """A checkpoint is missing, unreadable or does not match the run it should resume."""
+
+
+def _arrays(sim):
+    p = sim.particles
+    nl = sim.neighbors
+    out = {
+        "position": p.position, "velocity": p.velocity, "angular_velocity": p.angular_velocity,
+        "force": p.force, "torque": p.torque, "clock": sim.clock,
+        "nl_reference": nl.reference, "nl_rebuild_flag": nl.rebuild_flag, "nl_rebuilds": nl.rebuilds,
+    }
+    for prefix, table in (("pair", nl.table), ("wall", sim.wall_contacts)):
+        for field in ("count", "partner", "normal_force", "overlap", "tangential_force", "sliding"):
+            out[f"{prefix}_{field}"] = getattr(table, field)
+    if sim.statistics is not None:
+        s = sim.statistics.record
+        for field in ("work_diss", "work_shear", "owner_diss", "owner_shear", "input_work", "pair_collisions",
+                      "wall_collisions"):
+            out[f"stats_{field}"] = getattr(s, field)
+    return out
+
+
+def save_checkpoint(sim, path, *, extra: dict | None = None) -> Path:
+    """Write the simulation's complete state to ``path`` (.npz) atomically; returns the path."""
+    path = Path(path)
+    wp.synchronize_device(sim.device)
+    data = {name: arr.numpy() for name, arr in _arrays(sim).items()}
+    meta = {
+        "step": sim.steps, "time": sim.time, "dt": sim.dt, "n": sim.n,
+        "physics_hash": physics_hash(sim.config), "warpdem": __version__, "warp": wp.__version__,
+        "statistics": None if sim.statistics is None else sim.statistics.state_dict(),
+        "extra": extra or {},
+    }
+    data["meta"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "wb") as fh:
+        np.savez(fh, **data)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+    return path
+
+
+def read_meta(path) -> dict:
+    try:
+        with np.load(path) as data:
+            return json.loads(bytes(data["meta"]).decode())
+    except (OSError, KeyError, ValueError) as exc:
+        raise CheckpointError(f"cannot read checkpoint {path}: {exc}") from None
+
+
+def load_checkpoint(sim, path) -> dict:
+    """Restore a checkpoint into a Simulation built from the same physics config; returns its metadata."""
+    meta = read_meta(path)
+    if meta["physics_hash"] != physics_hash(sim.config):
+        raise CheckpointError(
+            f"checkpoint {path} was written with a different physics config (hash {meta['physics_hash'][:12]}, "
+            f"this config {physics_hash(sim.config)[:12]}); resuming would mix two models. Change only output, "
+            f"device, name, statistics or the run length when resuming"
+        )
+    if meta["n"] != sim.n:
+        raise CheckpointError(f"checkpoint {path} holds {meta['n']} particles, the simulation {sim.n}")
+    with np.load(path) as data:
+        for name, arr in _arrays(sim).items():
+            if name not in data:
+                raise CheckpointError(f"checkpoint {path} lacks '{name}' (statistics on now but off then?)")
+            arr.assign(wp.array(data[name], dtype=arr.dtype, device=sim.device))
+    sim._step = int(meta["step"])
+    if sim.statistics is not None and meta.get("statistics"):
+        sim.statistics.load_state_dict(meta["statistics"])
+    return meta
