@@ -99,3 +99,11 @@ def open_contact_energy(
     energy[i] = e
     open_pairs[i] = n_pairs
     open_walls[i] = n_walls
+
+
+@wp.kernel
+def count_wall_contacts(wall_contacts: ContactTable, wall: wp.int32, count: wp.array(dtype=wp.int32)):
+    """count[0] += number of particles touching wall ``wall`` (zero count[0] first)."""
+    i = wp.tid()
+    if wall_contacts.overlap[i * wall_contacts.capacity + wall] > wp.float64(0.0):
+        wp.atomic_add(count, 0, 1)

@@ -25,7 +25,7 @@ def test_wheel_installs_kernels_and_runs(tmp_path):
     script = textwrap.dedent(
         """
         import warp as wp
-        wp.config.quiet = True
+        wp.config.log_level = wp.LOG_WARNING
         import warpdem, warpdem.kernels.forces as kf
         assert "site-packages" in warpdem.__file__ and "site-packages" in kf.__file__, warpdem.__file__
         sim = warpdem.Simulation.from_particles(

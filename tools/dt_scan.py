@@ -17,7 +17,7 @@ import warp as wp
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from impacts import pair_impacts, wall_impacts  # noqa: E402
 
-wp.config.quiet = True
+wp.config.log_level = wp.LOG_WARNING
 SPEEDS = [0.01, 0.1, 1.0]
 print(f"{'dt/t_c':>7s} {'e':>4s} {'wall worst':>10s} {'pair 1:1':>9s} {'pair 3:1':>9s}")
 for fraction in (1 / 20, 1 / 30, 1 / 40, 1 / 50, 1 / 80):

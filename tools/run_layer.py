@@ -26,7 +26,7 @@ def main(argv=None):
     parser.add_argument("--cycles", type=float, default=3.0)
     parser.add_argument("--device", default="cpu")
     args = parser.parse_args(argv)
-    wp.config.quiet = True
+    wp.config.log_level = wp.LOG_WARNING
     with open(args.config) as fh:
         sim = warpdem.Simulation(yaml.safe_load(fh), device=args.device)
     vib = sim.config.vibration

@@ -100,7 +100,7 @@ def main(argv=None):
                              "collision/energy statistics on")
     parser.add_argument("--json", default=None, help="write the results to this file")
     args = parser.parse_args(argv)
-    wp.config.quiet = True
+    wp.config.log_level = wp.LOG_WARNING
     rows = []
     header = f"{'case':8s} {'variant':8s} {'edge m':>7s} {'N':>8s} {'p-steps/s':>11s} {'steps/s':>9s} {'contacts/p':>10s} " \
              f"{'rebuilds':>8s} {'B/particle':>10s} {'GPU B/p':>8s}  device"

@@ -356,7 +356,7 @@ def apply_override(mapping: dict, assignment: str) -> dict:
     try:
         value = yaml.safe_load(raw)
     except yaml.YAMLError as exc:
-        raise ConfigError(f"--set {path}: cannot parse value {raw!r}: {exc}") from None
+        raise ConfigError(f"--set {path}: cannot parse value {raw!r}: {' '.join(str(exc).split())}") from None
     node = mapping
     for key in keys[:-1]:
         child = node.get(key)
@@ -379,7 +379,8 @@ def load_mapping(path, overrides=()) -> dict:
     except FileNotFoundError:
         raise ConfigError(f"config file not found: {path}") from None
     except yaml.YAMLError as exc:
-        raise ConfigError(f"{path} is not valid YAML: {exc}") from None
+        detail = " ".join(str(exc).split())
+        raise ConfigError(f"{path} is not valid YAML: {detail}") from None
     if mapping is None:
         mapping = {}
     if not isinstance(mapping, dict):

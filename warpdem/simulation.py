@@ -92,6 +92,7 @@ class Simulation:
         self._valid = True
         self._step = 0
         self._open_buffers = None
+        self._floor_count = None
         self._setup(**_particles)
         self._no_stats = disabled_stats(self.device)
         self.statistics = None
@@ -424,6 +425,15 @@ class Simulation:
                   inputs=[self.particles, self.neighbors.table, self.wall_contacts, self._pp, self._pw,
                           energy, pairs, walls], device=self.device)
         return energy.numpy(), pairs.numpy(), walls.numpy()
+
+    def floor_contacts(self) -> int:
+        """Number of particles touching the floor now (one scalar copied from the device)."""
+        if self._floor_count is None:
+            self._floor_count = wp.zeros(1, dtype=wp.int32, device=self.device)
+        self._floor_count.zero_()
+        wp.launch(kstats.count_wall_contacts, self.n, inputs=[self.wall_contacts, 0, self._floor_count],
+                  device=self.device)
+        return int(self._floor_count.numpy()[0])
 
     def stored_elastic_energy(self) -> float:
         """Elastic energy of the open contacts [J]: F_n^2/(2 K_u) + |F_t|^2/(2 K_t) (docs/model.md)."""

@@ -1,0 +1,136 @@
+"""Driver: run folder, H5MD layout, landing snapshots, resume after a kill, CLI errors."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+import yaml
+
+from warpdem.cli import main
+from warpdem.config import load_mapping
+
+ROOT = Path(__file__).resolve().parents[1]
+QUICK = ROOT / "configs" / "quickstart.yaml"
+
+
+def small_config(tmp_path, **time):
+    """The quickstart cell with 5 lattice layers at Gamma 2.5, 400 Hz: ~30k steps a cycle."""
+    mapping = load_mapping(QUICK)
+    mapping["vibration"] = {"gamma": 2.5, "frequency": 400.0}
+    mapping["particles"]["layers"] = [{"diameter": 1.6e-4, "count": 5, "species": 0}]
+    mapping["time"] = {"cycles": 3.0, **time}
+    mapping["output"] = {"snapshots_per_cycle": 4, "observables_per_cycle": 16, "checkpoint_every_cycles": 0.5}
+    path = tmp_path / "small.yaml"
+    path.write_text(yaml.safe_dump(mapping))
+    return path
+
+
+@pytest.fixture(scope="module")
+def finished_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("run")
+    cfg = small_config(tmp)
+    assert main(["run", str(cfg), "--out", str(tmp / "out"), "--quiet"]) == 0
+    return tmp / "out"
+
+
+def test_h5md_layout_and_units(finished_run):
+    with h5py.File(finished_run / "trajectory.h5") as f:
+        assert list(f["h5md"].attrs["version"]) == [1, 1]
+        assert f["h5md/creator"].attrs["name"] == "warpdem"
+        pos = f["particles/all/position"]
+        n = f["particles/all/diameter"].shape[0]
+        assert pos["value"].shape == (len(pos["step"]), n, 3)
+        assert pos["value"].attrs["unit"] == "m" and pos["time"].attrs["unit"] == "s"
+        assert f["particles/all/diameter"].attrs["unit"] == "m"
+        assert list(f["particles/all/box"].attrs["boundary"]) == [b"periodic", b"periodic", b"none"]
+        np.testing.assert_allclose(f["particles/all/box/edges"][()], [1.6e-3, 1.6e-3, 6e-3])
+        # frames: 4 phases a cycle for 3 cycles plus t = 0, plus landings; steps strictly increase
+        steps = pos["step"][()]
+        kind = f["particles/all/frame_kind/value"][()]
+        assert np.all(np.diff(steps) > 0)
+        assert np.count_nonzero(kind == 0) == 1 + 4 * 3
+        z = pos["value"][-1, :, 2]
+        assert np.all(np.isfinite(z)) and 0 < z.min() and z.max() < 6e-3
+        obs = f["observables"]
+        assert obs["com_height/value"].attrs["unit"] == "m"
+        assert len(obs["com_height/value"]) == 1 + 16 * 3
+        assert "statistics" not in obs
+        cfg = yaml.safe_load(f["parameters"].attrs["config_yaml"])
+        assert cfg["vibration"]["frequency"] == 400.0
+    assert (finished_run / "config.yaml").exists() and (finished_run / "log.txt").stat().st_size > 0
+
+
+def test_landing_snapshots_once_per_cycle_at_first_floor_contact(finished_run):
+    """The layer flies for most of a cycle and lands; a frame is taken at the first contact."""
+    with h5py.File(finished_run / "trajectory.h5") as f:
+        kind = f["particles/all/frame_kind/value"][()]
+        time_ = f["particles/all/position/time"][()]
+        obs_t = f["observables/floor_clearance/time"][()]
+        clearance = f["observables/floor_clearance/value"][()]
+        landing_z = f["particles/all/position/value"][np.flatnonzero(kind == 1), :, 2]
+        d = f["particles/all/diameter"][()]
+    landings = np.flatnonzero(kind == 1)
+    cycle = time_[landings] * 400.0
+    assert 2 <= len(landings) <= 3 and np.all(np.diff(cycle) > 0.5), cycle  # measured: 0.90, 2.35, 2.85
+    # at a landing frame the lowest particle touches the floor (overlaps are < 1e-6 m) ...
+    assert np.all(np.abs(np.min(landing_z - 0.5 * d[None, :], axis=1)) < 1e-6)
+    # ... and at the observable sample before it the whole layer was in the air
+    for t in time_[landings]:
+        before = np.flatnonzero(obs_t < t)[-1]
+        assert clearance[before] > 0, (t, clearance[before])
+
+
+def test_resume_after_sigkill_equals_uninterrupted(tmp_path, finished_run):
+    cfg = small_config(tmp_path)
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "warpdem.cli", "run", str(cfg), "--out", str(out), "--quiet"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.time() + 300
+    while not (out / "checkpoint.npz").exists() and time.time() < deadline:
+        time.sleep(0.2)
+    time.sleep(1.0)  # kill it between checkpoints, while it writes frames
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert proc.returncode == -signal.SIGKILL
+    with h5py.File(out / "trajectory.h5") as f:  # complete and readable after the kill
+        assert f["particles/all/position/value"].shape[0] >= 1
+    assert main(["run", "--resume", str(out), "--quiet"]) == 0
+    with h5py.File(out / "trajectory.h5") as a, h5py.File(finished_run / "trajectory.h5") as b:
+        for key in ("particles/all/position/step", "particles/all/frame_kind/value"):
+            np.testing.assert_array_equal(a[key][()], b[key][()])
+        np.testing.assert_array_equal(a["particles/all/position/value"][()], b["particles/all/position/value"][()])
+        np.testing.assert_array_equal(a["observables/com_height/value"][()], b["observables/com_height/value"][()])
+
+
+def test_resume_refuses_changed_physics(finished_run, capsys):
+    assert main(["run", "--resume", str(finished_run), "--set", "gravity=5.0", "--quiet"]) == 1
+    assert "physics config differs" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        (None, "config file not found"),
+        ("container: [1, 2\n", "is not valid YAML"),
+        ("vibraton: {gamma: 2}\n", "did you mean 'vibration'"),
+    ],
+)
+def test_cli_errors_are_one_line_with_exit_code_2(tmp_path, capsys, content, message):
+    path = tmp_path / "c.yaml"
+    if content is not None:
+        path.write_text(content)
+    assert main(["check", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err and err.count("\n") == 1
+
+
+def test_check_prints_derived_quantities(capsys):
+    assert main(["check", str(ROOT / "configs" / "paper_mono_g2.9_f20.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert "107632" in out and "f* = f sqrt(h/g) 0.2137" in out and "amplitude b      1.802 mm" in out

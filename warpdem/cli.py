@@ -1,0 +1,143 @@
+"""Command line: ``warpdem run CONFIG``, ``warpdem run --resume DIR``, ``warpdem check CONFIG``, ``warpdem bench``.
+
+Exit status: 0 success, 1 simulation or checkpoint error, 2 usage or configuration error.
+Errors are one line on stderr; ``--debug`` shows the traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import math
+import sys
+from pathlib import Path
+
+from .errors import ConfigError, ParticleInputError, WarpdemError
+
+
+def _parser():
+    p = argparse.ArgumentParser(prog="warpdem", description="DEM of vibrated granular layers on NVIDIA Warp")
+    p.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = p.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run a YAML config, or resume a run folder")
+    run.add_argument("config", nargs="?", help="YAML config file")
+    run.add_argument("--resume", metavar="RUN_DIR", help="continue the run in RUN_DIR from its last checkpoint")
+    run.add_argument("--out", help="run folder (default: runs/<name>)")
+    run.add_argument("--device", help='"cpu" or "cuda:0" (overrides the config)')
+    run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config key")
+    run.add_argument("--quiet", action="store_true", help="no progress output")
+    check = sub.add_parser("check", help="validate a config and print its derived quantities")
+    check.add_argument("config")
+    check.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    sub.add_parser("bench", help="throughput benchmark (see warpdem-bench --help)", add_help=False)
+    return p
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["bench"]:
+        from .bench import main as bench_main
+
+        bench_main(argv[1:])
+        return 0
+    parser = _parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(message)s", stream=sys.stderr)
+    if getattr(args, "quiet", False):
+        logging.getLogger("warpdem").setLevel(logging.WARNING)
+    try:
+        if args.command == "check":
+            return _check(args)
+        return _run(args, parser)
+    except (ConfigError, ParticleInputError) as exc:
+        if args.debug:
+            raise
+        print(f"warpdem: error: {exc}", file=sys.stderr)
+        return 2
+    except (WarpdemError, OSError) as exc:
+        if args.debug:
+            raise
+        print(f"warpdem: error: {exc}", file=sys.stderr)
+        return 1
+
+
+def _quiet_warp():
+    import warp as wp
+
+    wp.config.log_level = wp.LOG_WARNING
+
+
+def _run(args, parser):
+    from .config import load_config
+    from .driver import Run
+
+    _quiet_warp()
+    if args.resume:
+        if args.config:
+            parser.error("give either CONFIG or --resume RUN_DIR, not both")
+        run = Run.resume(args.resume, device=args.device, quiet=args.quiet, overrides=args.set)
+    else:
+        if not args.config:
+            parser.error("give a CONFIG file or --resume RUN_DIR")
+        config = load_config(args.config, args.set)
+        out = Path(args.out) if args.out else Path("runs") / config.name
+        run = Run(config, out, device=args.device, quiet=args.quiet)
+    folder = run.execute()
+    print(f"run finished: {folder}/trajectory.h5")
+    return 0
+
+
+def _check(args):
+    from .config import load_config
+    from .layers import particles_from_config
+    from .materials import shortest_contact_duration
+    from .neighbors import contact_table_bytes, estimate_capacity
+
+    config = load_config(args.config, args.set)
+    p = particles_from_config(config)
+    d = p["diameters"]
+    vib = config.vibration
+    g = config.gravity
+    sizes, counts = _unique(d)
+    h = sum(size * layer["count"] for size, layer in _layer_sizes(config))
+    t_c = shortest_contact_duration(d, config.particle_material, config.wall_material)
+    dt = config.time.dt or config.time.dt_fraction * t_c
+    skin = config.neighbors.skin or 0.2 * d.min()
+    cap = config.neighbors.capacity or estimate_capacity(d, skin)
+    n = len(d)
+    mem = n * (8 * 3 * 6 + 8 * 6 + 4 + 8 * 3 * 3 + 4) + 2 * contact_table_bytes(n, cap) + contact_table_bytes(n, 6)
+    lines = [f"config {args.config}: valid", f"particles        {n}"]
+    for size, count in zip(sizes, counts):
+        lines.append(f"  d = {size * 1e3:.4g} mm   {count}")
+    lines += [
+        f"layer depth h    {h * 1e3:.4g} mm   (sum N_i d_i)",
+        f"N = h/d_max      {h / d.max():.3g}",
+        f"amplitude b      {vib.amplitude * 1e3:.4g} mm",
+        f"Gamma            {vib.gamma(g) if g > 0 else float('nan'):.4g}",
+        f"frequency f      {vib.frequency:.4g} Hz",
+        f"f* = f sqrt(h/g) {vib.frequency * math.sqrt(h / g) if g > 0 else float('nan'):.4g}",
+        f"zeta = d/b       {d.max() / vib.amplitude if vib.amplitude > 0 else float('inf'):.4g}",
+        f"contact time t_c {t_c:.4g} s (shortest)",
+        f"time step dt     {dt:.4g} s ({dt / t_c:.3g} t_c)",
+        f"steps per cycle  {vib.period / dt:.4g}" if vib.frequency > 0 else "steps per cycle  - (no vibration)",
+        f"skin, capacity   {skin * 1e6:.3g} um, {cap} partners per particle",
+        f"device memory    ~{mem / 2**20:.0f} MiB for state and contact tables",
+    ]
+    print("\n".join(lines))
+    return 0
+
+
+def _unique(d):
+    import numpy as np
+
+    sizes, counts = np.unique(d, return_counts=True)
+    return sizes, counts
+
+
+def _layer_sizes(config):
+    for layer in config.particles.get("layers", []):
+        yield float(layer["diameter"]), layer
+
+
+if __name__ == "__main__":
+    sys.exit(main())

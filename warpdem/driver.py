@@ -1,0 +1,353 @@
+"""Run driver: one config, one run folder, resumable.
+
+The run folder holds ``config.yaml`` (fully resolved), ``log.txt``, ``trajectory.h5`` (H5MD,
+see :mod:`warpdem.h5md`), ``frames/`` (its segments) and ``checkpoint.npz``. Events, in
+steps of the vibration clock:
+
+- phase snapshots: ``output.snapshots_per_cycle`` frames at phases j / P of every
+  ``output.snapshot_every_cycles``-th cycle, at step round((c + j/P) T / dt);
+- landing snapshots (``output.landing_snapshots``): the floor contacts are polled 256 times
+  a cycle; the layer is airborne once they fall to <= 5% of the most seen in the last two
+  cycles, and it has landed at the first poll after at least 8 airborne polls (1/32 cycle)
+  with >= 5% again (and at least one contact): a frame is written there, at most one per
+  half cycle. The short airborne minimum ignores ragged take-offs, where a few grains
+  touch the floor again while the layer lifts off;
+- observables: ``output.observables_per_cycle`` samples a cycle of container displacement,
+  drive phase, kinetic energies, centre-of-mass height, floor clearance (lowest particle
+  bottom), floor contacts, and (with
+  ``statistics: true``) the collision and energy series of :mod:`warpdem.stats`;
+- checkpoints every ``output.checkpoint_every_cycles`` cycles and at the end; each one also
+  publishes the frames and observables so far in ``trajectory.h5``.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import sys
+import time as _time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from .checkpoint import CheckpointError, load_checkpoint, read_meta, save_checkpoint
+from .config import SimulationConfig, physics_hash, resolved_mapping
+from .errors import ConfigError
+from .h5md import LANDING, PHASE, TrajectoryWriter
+from .simulation import Simulation
+from .stats import UNITS, StatisticsRecorder
+
+log = logging.getLogger("warpdem")
+
+LANDING_POLLS_PER_CYCLE = 256
+LANDING_FRACTION = 0.05
+OBSERVABLE_UNITS = {"container_displacement": "m", "drive_phase": "1", "kinetic_translational": "J",
+                    "kinetic_rotational": "J", "com_height": "m", "floor_clearance": "m", "floor_contacts": "1"}
+
+
+class LandingDetector:
+    """Finds the instant the falling layer touches the floor again (see module docstring)."""
+
+    def __init__(self, polls_per_cycle=LANDING_POLLS_PER_CYCLE, fraction=LANDING_FRACTION):
+        self.polls_per_cycle = polls_per_cycle
+        self.fraction = fraction
+        self.min_airborne = max(1, polls_per_cycle // 32)
+        self.history: list[int] = []
+        self.airborne = 0  # consecutive airborne polls
+        self.last_landing_poll = -10**9
+
+    def update(self, contacts: int) -> bool:
+        """Feed one poll; True when this poll is a landing."""
+        self.history.append(int(contacts))
+        window = self.history[-2 * self.polls_per_cycle:]
+        peak = max(window)
+        threshold = max(1.0, self.fraction * peak)
+        poll = len(self.history) - 1
+        if peak > 0 and contacts <= self.fraction * peak:
+            self.airborne += 1
+            return False
+        flew = self.airborne >= self.min_airborne
+        self.airborne = 0
+        if flew and contacts >= threshold and poll - self.last_landing_poll >= self.polls_per_cycle // 2:
+            self.last_landing_poll = poll
+            return True
+        return False
+
+    def state_dict(self):
+        return {"history": self.history[-2 * self.polls_per_cycle:], "airborne": self.airborne,
+                "since_landing": len(self.history) - self.last_landing_poll}
+
+    def load_state_dict(self, state):
+        self.history = list(state["history"])
+        self.airborne = state["airborne"]
+        self.last_landing_poll = len(self.history) - state["since_landing"]
+
+
+class Progress:
+    """A one-line progress bar on a terminal, periodic log lines otherwise."""
+
+    def __init__(self, total_steps, n, period, quiet=False, every=30.0):
+        self.total, self.n, self.period, self.quiet, self.every = total_steps, n, period, quiet, every
+        self.tty = sys.stderr.isatty()
+        self.start = _time.perf_counter()
+        self.last = self.start
+        self.start_step = None
+
+    def update(self, sim, force=False):
+        if self.quiet:
+            return
+        now = _time.perf_counter()
+        if self.start_step is None:
+            self.start_step = sim.steps
+        if not force and now - self.last < (0.5 if self.tty else self.every):
+            return
+        self.last = now
+        done = sim.steps - self.start_step
+        rate = done / max(now - self.start, 1e-9)
+        eta = (self.total - sim.steps) / rate if rate > 0 else math.inf
+        cycle = sim.time / self.period if math.isfinite(self.period) else 0.0
+        frac = sim.steps / max(self.total, 1)
+        text = (f"t = {sim.time:.5f} s  cycle {cycle:7.2f}  {rate:9.3g} steps/s  {rate * self.n:9.3g} "
+                f"particle-steps/s  ETA {eta:7.0f} s")
+        if self.tty:
+            bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
+            sys.stderr.write(f"\r[{bar}] {100 * frac:5.1f}%  {text}")
+            sys.stderr.flush()
+        else:
+            log.info("%5.1f%%  %s", 100 * frac, text)
+
+    def close(self):
+        if self.tty and not self.quiet:
+            sys.stderr.write("\n")
+
+
+class Run:
+    """A configured run in a folder: ``Run(config, folder).execute()``; ``Run.resume(folder)``."""
+
+    def __init__(self, config: SimulationConfig, run_dir, *, device=None, quiet=False, _resuming=False):
+        self.config = config
+        self.run_dir = Path(run_dir)
+        self.quiet = quiet
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        config_path = self.run_dir / "config.yaml"
+        if not _resuming:
+            if (self.run_dir / "checkpoint.npz").exists():
+                raise CheckpointError(f"{self.run_dir} already holds a run; use --resume {self.run_dir} or another --out")
+            config_path.write_text(yaml.safe_dump(resolved_mapping(config), sort_keys=False))
+        self._log_handler = logging.FileHandler(self.run_dir / "log.txt")
+        self._log_handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
+        log.addHandler(self._log_handler)
+        log.setLevel(logging.INFO)
+        self.sim = Simulation(config, device=device or config.device, statistics=config.statistics)
+        sim = self.sim
+        vib = config.vibration
+        self.period = vib.period
+        self.total_steps = _total_steps(config, sim.dt)
+        self.steps_per_cycle = self.period / sim.dt if math.isfinite(self.period) else math.inf
+        self.writer = TrajectoryWriter(
+            self.run_dir, diameter=2 * sim.particles.radius.numpy(), species=sim.particles.species.numpy(),
+            box_edges=config.box.lengths, periodic=(*config.box.periodic, False),
+            config_yaml=config_path.read_text(), compression=config.output.compression,
+            velocities=config.output.velocities,
+        )
+        self.recorder = StatisticsRecorder(sim.statistics) if sim.statistics is not None else None
+        self.detector = LandingDetector()
+        self.observables: dict[str, list] = {"step": [], "time": []}
+        self._mass = sim.particles.mass.numpy()
+        log.info("run %s: %d particles, dt %.4g s, %d steps (%s steps/cycle), device %s", config.name, sim.n,
+                 sim.dt, self.total_steps, f"{self.steps_per_cycle:.0f}", sim.device)
+
+    # ---------------------------------------------------------------- resume
+    @classmethod
+    def resume(cls, run_dir, *, device=None, quiet=False, overrides=()):
+        """Continue the run in ``run_dir`` from its last checkpoint.
+
+        ``overrides`` may change only non-physics keys (output, device, time.cycles/duration).
+        """
+        from .config import apply_override
+
+        run_dir = Path(run_dir)
+        ckpt = run_dir / "checkpoint.npz"
+        if not ckpt.exists():
+            raise CheckpointError(f"no checkpoint in {run_dir}: nothing to resume")
+        mapping = yaml.safe_load((run_dir / "config.yaml").read_text())
+        for assignment in overrides:
+            apply_override(mapping, assignment)
+        config = SimulationConfig.from_mapping(mapping)
+        meta = read_meta(ckpt)
+        if meta["physics_hash"] != physics_hash(config):
+            raise CheckpointError(
+                f"refusing to resume {run_dir}: the physics config differs from the checkpoint's "
+                f"(only output, device, name, statistics and the run length may change)"
+            )
+        run = cls(config, run_dir, device=device, quiet=quiet, _resuming=True)
+        meta = load_checkpoint(run.sim, ckpt)
+        extra = meta["extra"]
+        run.writer.discard_uncommitted(extra["segments"])
+        run.observables = {k: list(v) for k, v in extra["observables"].items()}
+        run.detector.load_state_dict(extra["detector"])
+        if run.recorder is not None:
+            run.recorder._rows = extra.get("statistics_rows", [])
+        log.info("resumed %s at step %d (t = %.6g s)", run_dir, run.sim.steps, run.sim.time)
+        return run
+
+    # ---------------------------------------------------------------- loop
+    def execute(self):
+        sim, cfg = self.sim, self.config
+        if sim.steps == 0 and cfg.time.settle_time > 0:
+            log.info("settling %.4g s with damping %.4g 1/s", cfg.time.settle_time, cfg.time.settle_damping)
+            sim.settle(cfg.time.settle_time, damping_rate=cfg.time.settle_damping)
+        if sim.steps == 0:
+            self._frame(PHASE)
+            self._sample()
+        progress = Progress(self.total_steps, sim.n, self.period, quiet=self.quiet)
+        schedules = self._schedules()
+        try:
+            while sim.steps < self.total_steps:
+                target = min(min(s.next(sim.steps) for s in schedules.values()), self.total_steps)
+                sim.step(target - sim.steps)
+                now = sim.steps
+                if schedules["landing"].due(now) and self.detector.update(sim.floor_contacts()):
+                    self._frame(LANDING)
+                if schedules["phase"].due(now):
+                    self._frame(PHASE)
+                if schedules["observables"].due(now):
+                    self._sample()
+                if schedules["checkpoint"].due(now) and now < self.total_steps:
+                    self.checkpoint()
+                progress.update(sim)
+            if self.observables["step"][-1] != sim.steps:
+                self._sample()
+            self.checkpoint()
+            progress.update(sim, force=True)
+        finally:
+            progress.close()
+            self.writer.close()
+            log.removeHandler(self._log_handler)
+            self._log_handler.close()
+        log.info("finished %s: %d steps, t = %.6g s", cfg.name, sim.steps, sim.time)
+        return self.run_dir
+
+    def checkpoint(self):
+        self.writer.commit(self._observable_arrays())
+        extra = {"segments": len(self.writer.segments), "observables": self.observables,
+                 "detector": self.detector.state_dict()}
+        if self.recorder is not None:
+            extra["statistics_rows"] = self.recorder._rows
+        save_checkpoint(self.sim, self.run_dir / "checkpoint.npz", extra=_jsonable(extra))
+
+    # ---------------------------------------------------------------- pieces
+    def _schedules(self):
+        out = self.config.output
+        spc = self.steps_per_cycle
+        if not math.isfinite(spc):  # no vibration: time-based equivalents of one "cycle" = 1e4 steps
+            spc = 1e4
+        phase_times = []
+        if out.snapshots_per_cycle > 0:
+            phase_times = [(j / out.snapshots_per_cycle) for j in range(out.snapshots_per_cycle)]
+        return {
+            "phase": _CycleSchedule(spc, phase_times, every=out.snapshot_every_cycles),
+            "observables": _CycleSchedule(spc, [j / out.observables_per_cycle for j in range(out.observables_per_cycle)]),
+            "landing": _CycleSchedule(spc, [j / LANDING_POLLS_PER_CYCLE for j in range(LANDING_POLLS_PER_CYCLE)])
+            if out.landing_snapshots else _Never(),
+            "checkpoint": _CycleSchedule(spc * out.checkpoint_every_cycles, [0.0])
+            if out.checkpoint_every_cycles > 0 else _Never(),
+        }
+
+    def _frame(self, kind):
+        sim = self.sim
+        s = sim.state()
+        phase = (sim.time / self.period) % 1.0 if math.isfinite(self.period) else 0.0
+        self.writer.write_frame(step=sim.steps, time=sim.time, kind=kind, phase=phase, position=s["position"],
+                                velocity=s["velocity"], angular_velocity=s["angular_velocity"])
+
+    def _sample(self):
+        sim = self.sim
+        trans, rot = sim.kinetic_energy()
+        z = sim.particles.position.numpy()[:, 2]
+        radius = sim.particles.radius.numpy()
+        vib = self.config.vibration
+        row = {
+            "container_displacement": float(vib.displacement(sim.time)),
+            "drive_phase": (sim.time / self.period) % 1.0 if math.isfinite(self.period) else 0.0,
+            "kinetic_translational": trans,
+            "kinetic_rotational": rot,
+            "com_height": float(np.sum(self._mass * z) / self._mass.sum()),
+            "floor_clearance": float(np.min(z - radius)),
+            "floor_contacts": sim.floor_contacts(),
+        }
+        self.observables["step"].append(sim.steps)
+        self.observables["time"].append(sim.time)
+        for key, value in row.items():
+            self.observables.setdefault(key, []).append(value)
+        if self.recorder is not None and sim.steps > 0:
+            self.recorder.record()
+
+    def _observable_arrays(self):
+        obs = self.observables
+        out = {}
+        for key, unit in OBSERVABLE_UNITS.items():
+            out[key] = (obs["step"], obs["time"], obs[key], unit)
+        if self.recorder is not None and self.recorder._rows:
+            series = self.recorder.series
+            for key, values in series.items():
+                if key not in ("step", "time"):
+                    out[f"statistics/{key}"] = (series["step"], series["time"], values, UNITS.get(key, "1"))
+        return out
+
+
+class _CycleSchedule:
+    """Steps round((c + f) * steps_per_cycle) for cycles c (every ``every``-th) and fractions f."""
+
+    def __init__(self, steps_per_cycle, fractions, every=1):
+        self.spc, self.fractions, self.every = steps_per_cycle, sorted(fractions), max(1, every)
+
+    def _step(self, cycle, frac):
+        return int(round((cycle + frac) * self.spc))
+
+    def next(self, now):
+        cycle = int(now // self.spc) - 1
+        while True:
+            if cycle % self.every == 0:
+                for frac in self.fractions:
+                    s = self._step(cycle, frac)
+                    if s > now:
+                        return s
+            cycle += 1
+
+    def due(self, now):
+        cycle = int(now // self.spc)
+        for c in (cycle - 1, cycle, cycle + 1):
+            if c >= 0 and c % self.every == 0 and any(self._step(c, f) == now for f in self.fractions):
+                return True
+        return False
+
+
+class _Never:
+    def next(self, now):
+        return 2**62
+
+    def due(self, now):
+        return False
+
+
+def _total_steps(config, dt):
+    t = config.time
+    if t.cycles is not None:
+        return int(round(t.cycles * config.vibration.period / dt))
+    if t.duration is not None:
+        return int(round(t.duration / dt))
+    raise ConfigError("the config gives no run length: set time.cycles or time.duration [s]")
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {k: _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    return obj
