@@ -9,7 +9,8 @@ NONFINITE = wp.constant(0)  # NaN or inf in a velocity or position
 RUNAWAY_SPEED = wp.constant(1)  # |v| above the configured limit
 WALL_PENETRATION = wp.constant(2)  # overlap with a wall beyond a fraction of the radius
 NEIGHBOR_OVERFLOW = wp.constant(3)  # more partners than the contact table holds
-NUM_ERROR_CODES = 4
+CELL_OVERFLOW = wp.constant(4)  # more particles in one cell bucket than it holds
+NUM_ERROR_CODES = 5
 
 INT_SENTINEL = 2147483647
 

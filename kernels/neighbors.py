@@ -1,4 +1,10 @@
-"""Verlet neighbour list on a Warp HashGrid, with contact history carried across rebuilds.
+"""Verlet neighbour list on a binned cell list, with contact history carried across rebuilds.
+
+Cells are cubes of edge w = 2 r_max + skin, hashed into a fixed table of buckets
+(cell coordinates modulo the table dimensions, as in Warp's HashGrid, so any coordinate,
+negative ones included, has a bucket). Each bucket holds up to ``bucket_capacity`` particle
+indices, filled with atomics. Every buffer is allocated once, so a rebuild launches kernels
+only and can sit inside a CUDA graph's conditional node (HashGrid.build allocates).
 
 A rebuild is needed once some particle has moved more than half the skin relative to
 the mean displacement of all particles since the last build (the layer's common free
@@ -9,8 +15,52 @@ round trip; the host wraps the rebuild in ``wp.capture_if``.
 
 import warp as wp
 
-from .errors import NEIGHBOR_OVERFLOW, ErrorFlags, raise_error
+from .errors import CELL_OVERFLOW, NEIGHBOR_OVERFLOW, ErrorFlags, raise_error
 from .state import Box, ContactTable
+
+
+@wp.struct
+class CellGrid:
+    """Bucket table of the cell list."""
+
+    width: wp.float32  # cell edge [m]
+    dims: wp.vec3i  # buckets along x, y, z
+    bucket_capacity: wp.int32
+    count: wp.array(dtype=wp.int32)  # (buckets,)
+    members: wp.array(dtype=wp.int32)  # (buckets * bucket_capacity,)
+
+
+@wp.func
+def cell_coord(v: wp.float32, width: wp.float32):
+    return int(wp.floor(v / width))
+
+
+@wp.func
+def bucket_of(grid: CellGrid, cx: int, cy: int, cz: int):
+    """Bucket index of a cell; non-negative modulo wraps any integer coordinate."""
+    bx = ((cx % grid.dims[0]) + grid.dims[0]) % grid.dims[0]
+    by = ((cy % grid.dims[1]) + grid.dims[1]) % grid.dims[1]
+    bz = ((cz % grid.dims[2]) + grid.dims[2]) % grid.dims[2]
+    return (bz * grid.dims[1] + by) * grid.dims[0] + bx
+
+
+@wp.kernel
+def clear_buckets(grid: CellGrid):
+    grid.count[wp.tid()] = 0
+
+
+@wp.kernel
+def bin_particles(points: wp.array(dtype=wp.vec3), grid: CellGrid, clock: wp.array(dtype=wp.int64),
+                  errors: ErrorFlags):
+    """Put each particle into its cell's bucket; a full bucket raises CELL_OVERFLOW."""
+    i = wp.tid()
+    p = points[i]
+    b = bucket_of(grid, cell_coord(p[0], grid.width), cell_coord(p[1], grid.width), cell_coord(p[2], grid.width))
+    k = wp.atomic_add(grid.count, b, 1)
+    if k < grid.bucket_capacity:
+        grid.members[b * grid.bucket_capacity + k] = i
+    else:
+        raise_error(errors, CELL_OVERFLOW, i, wp.int32(clock[0]), wp.float64(k + 1))
 
 
 @wp.kernel
@@ -19,6 +69,28 @@ def displacement_since_build(
 ):
     i = wp.tid()
     out[i] = position[i] - reference[i]
+
+
+@wp.kernel
+def partial_sums(values: wp.array(dtype=wp.vec3d), partial: wp.array(dtype=wp.vec3d)):
+    """partial[k] = sum of values[k::K], K = len(partial) (stage 1 of a deterministic sum)."""
+    k = wp.tid()
+    stride = partial.shape[0]
+    acc = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
+    i = k
+    while i < values.shape[0]:
+        acc = acc + values[i]
+        i += stride
+    partial[k] = acc
+
+
+@wp.kernel
+def total_sum(partial: wp.array(dtype=wp.vec3d), out: wp.array(dtype=wp.vec3d)):
+    """out[0] = sum of partial (stage 2, one thread)."""
+    acc = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
+    for k in range(partial.shape[0]):
+        acc = acc + partial[k]
+    out[0] = acc
 
 
 @wp.kernel
@@ -89,7 +161,7 @@ def image_needed(shift: int, periodic: wp.int32, p: wp.float32, radius: wp.float
 
 @wp.kernel
 def build_neighbor_list(
-    grid: wp.uint64,
+    grid: CellGrid,
     points: wp.array(dtype=wp.vec3),
     radius: wp.array(dtype=wp.float64),
     max_radius: wp.float32,
@@ -102,8 +174,9 @@ def build_neighbor_list(
 ):
     """List every j > i with |x_i - x_j| < r_i + r_j + skin (periodic images included).
 
-    Queries the image points p_i - s L on periodic axes where the query sphere crosses
-    the box face; the box is at least twice the largest cutoff wide, so no pair is
+    Visits the buckets of the cells overlapping the query sphere (radius r_i + r_max + skin)
+    around the particle and around its images p_i - s L on periodic axes where the sphere
+    crosses the box face; the box is at least twice the largest cutoff wide, so no pair is
     found twice. Overflow raises NEIGHBOR_OVERFLOW with the needed capacity as value.
     """
     i = wp.tid()
@@ -113,6 +186,7 @@ def build_neighbor_list(
     Lx = wp.float32(box.lengths[0])
     Ly = wp.float32(box.lengths[1])
     cap = fresh.capacity
+    w = grid.width
     found = wp.int32(0)
     for sx in range(-1, 2):
         if not image_needed(sx, box.periodic[0], p[0], query_radius, Lx):
@@ -121,16 +195,26 @@ def build_neighbor_list(
             if not image_needed(sy, box.periodic[1], p[1], query_radius, Ly):
                 continue
             q = p - wp.vec3(wp.float32(sx) * Lx, wp.float32(sy) * Ly, wp.float32(0.0))
-            query = wp.hash_grid_query(grid, q, query_radius)
-            j = int(0)
-            while wp.hash_grid_query_next(query, j):
-                if j <= i:
-                    continue
-                cutoff = ri + wp.float32(radius[j]) + skin
-                if wp.length(q - points[j]) < cutoff:
-                    if found < cap:
-                        carry_history(old, fresh, i, j, i * cap + found)
-                    found += 1
+            x0 = cell_coord(q[0] - query_radius, w)
+            x1 = cell_coord(q[0] + query_radius, w)
+            y0 = cell_coord(q[1] - query_radius, w)
+            y1 = cell_coord(q[1] + query_radius, w)
+            z0 = cell_coord(q[2] - query_radius, w)
+            z1 = cell_coord(q[2] + query_radius, w)
+            for cz in range(z0, z1 + 1):
+                for cy in range(y0, y1 + 1):
+                    for cx in range(x0, x1 + 1):
+                        b = bucket_of(grid, cx, cy, cz)
+                        members = wp.min(grid.count[b], grid.bucket_capacity)
+                        for m in range(members):
+                            j = grid.members[b * grid.bucket_capacity + m]
+                            if j <= i:
+                                continue
+                            cutoff = ri + wp.float32(radius[j]) + skin
+                            if wp.length(q - points[j]) < cutoff:
+                                if found < cap:
+                                    carry_history(old, fresh, i, j, i * cap + found)
+                                found += 1
     if found > cap:
         raise_error(errors, NEIGHBOR_OVERFLOW, i, wp.int32(clock[0]), wp.float64(found))
         found = cap

@@ -25,7 +25,7 @@ def wall_impacts(speeds, *, e=0.9, phases=25, seed=0, dt_fraction=None, model="h
     pw = {"restitution": e, "static_friction": friction[0], "dynamic_friction": friction[1], "model": model}
     time = {} if dt_fraction is None else {"dt_fraction": dt_fraction}
     cfg = config((edge, edge, 4 * D), pw=pw, time=time, lid=False)
-    probe = warpdem.Simulation.from_particles(cfg, positions=[[edge / 2, edge / 2, D]], diameters=[D], device="cpu")
+    probe = warpdem.Simulation.from_particles(cfg, positions=[[edge / 2, edge / 2, D]], diameters=[D], device=device)
     dt = probe.dt
     xy = 3 * D * (1 + np.array([(a, b) for a in range(side) for b in range(side)][:m], float))
     gap = (1.0 + rng.random(m)) * speeds * dt
@@ -53,7 +53,7 @@ def pair_impacts(speeds, *, ratio=1.0, e=0.9, phases=25, seed=0, dt_fraction=Non
     time = {} if dt_fraction is None else {"dt_fraction": dt_fraction}
     cfg = config((8 * D, edge_y, 4 * D), pp=pp, time=time)
     probe = warpdem.Simulation.from_particles(cfg, positions=[[4 * D, D, 2 * D], [6 * D, D, 2 * D]],
-                                              diameters=[D, d2], device="cpu")
+                                              diameters=[D, d2], device=device)
     dt = probe.dt
     y = 2 * D * (1 + np.arange(m))
     gap = (1.0 + rng.random(m)) * speeds * dt  # closing speed = speeds

@@ -124,3 +124,14 @@ def test_history_is_continuous_across_rebuilds():
     assert rare.neighbor_rebuilds == 1
     assert np.abs(f2).max() > 1e-9, "the pair must carry a tangential force"
     np.testing.assert_allclose(f1, f2, rtol=0, atol=1e-12 * np.abs(f2).max())
+
+
+def test_cell_bucket_overflow_raises_named_error():
+    # one large sphere sets the cell edge to ~1.04 D; 27 small ones span 0.42 D, so at most 8 cells
+    g = np.arange(3) * 0.21 * D
+    small = np.array([(a, b, c) for a in g for b in g for c in g]) + 2 * D
+    x = np.vstack([small, [[6 * D, 6 * D, 6 * D]]])
+    d = np.r_[np.full(len(small), 0.2 * D), D]
+    with pytest.raises(warpdem.SimulationError, match=r"bucket overflow .* set neighbors.bucket_capacity >= \d+"):
+        warpdem.Simulation.from_particles(config((8 * D,) * 3, neighbors={"bucket_capacity": 1}),
+                                          positions=x, diameters=d, device="cpu")

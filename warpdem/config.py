@@ -63,6 +63,7 @@ class OutputConfig:
 class NeighborConfig:
     skin: float | None = None  # [m]; None = 0.2 * smallest diameter
     capacity: int | None = None  # partners per particle; None = from the size distribution
+    bucket_capacity: int | None = None  # particles per cell-list bucket; None = from the size distribution
 
 
 @dataclass(frozen=True)
@@ -127,10 +128,10 @@ class SimulationConfig:
         return config
 
 
-_INTEGER_KEYS = {"check_interval", "capacity", "snapshots_per_cycle", "snapshot_every_cycles",
+_INTEGER_KEYS = {"check_interval", "capacity", "bucket_capacity", "snapshots_per_cycle", "snapshot_every_cycles",
                  "observables_per_cycle"}
 _ZERO_ALLOWED = {"snapshots_per_cycle"}
-_OPTIONAL_KEYS = {"dt", "skin", "capacity", "duration", "cycles"}  # null means "automatic" / "not given"
+_OPTIONAL_KEYS = {"dt", "skin", "capacity", "bucket_capacity", "duration", "cycles"}  # null means "automatic" / "not given"
 _TOP_KEYS = {
     "container", "vibration", "gravity", "materials", "interactions", "time", "neighbors", "guard", "output",
     "particles", "name", "device", "seed", "statistics",

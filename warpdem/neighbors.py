@@ -1,5 +1,8 @@
 """Verlet neighbour list with contact history (launcher for ``warpdem.kernels.neighbors``).
 
+Broadphase: a binned cell list with preallocated buckets (``kernels/neighbors.py``); every
+rebuild is kernels only, so it can run inside a CUDA graph's conditional node.
+
 A half list: row i holds the partners j > i within r_i + r_j + skin at the last build,
 each slot carrying that pair's contact history. Rebuilds are decided on the device
 (some particle moved more than skin/2 relative to the mean displacement) and run under
@@ -14,8 +17,12 @@ import numpy as np
 import warp as wp
 
 from .kernels import neighbors as kn
+from .kernels.neighbors import CellGrid
 from .kernels.state import Box as BoxStruct
 from .kernels.state import ContactTable
+
+#: Threads of the first stage of the displacement sum.
+_PARTIAL_SUMS = 1024
 
 #: Packing-fraction bound used to size the contact table (densest sphere packing, 0.7405).
 _PACKING_BOUND = 0.75
@@ -48,6 +55,22 @@ def allocate_contact_table(n: int, capacity: int, device) -> ContactTable:
     return table
 
 
+def estimate_bucket_capacity(diameters, skin: float) -> int:
+    """Particles one cell (edge 2 r_max + skin) can hold: densest packing of the smallest spheres, x 1.5."""
+    r_min = 0.5 * float(np.min(diameters))
+    width = float(np.max(diameters)) + skin
+    return max(8, int(math.ceil(1.5 * _PACKING_BOUND * width**3 / (4.0 / 3.0 * math.pi * r_min**3))))
+
+
+def bucket_dims(lengths, width: float, n: int) -> tuple[int, int, int]:
+    """Bucket table dimensions: the box in x and y, and in z at most ~8 particles' worth of buckets."""
+    dx = int(min(512, math.ceil(lengths[0] / width) + 1))
+    dy = int(min(512, math.ceil(lengths[1] / width) + 1))
+    dz_box = int(math.ceil(lengths[2] / width) + 1)
+    dz = int(max(8, min(dz_box, math.ceil(8.0 * n / (dx * dy)))))
+    return max(dx, 3), max(dy, 3), dz
+
+
 def contact_table_bytes(n: int, capacity: int) -> int:
     """Device bytes of one contact table (partner, F_n, S, F_t, sliding)."""
     return n * 4 + n * capacity * (4 + 8 + 8 + 24 + 4)
@@ -65,7 +88,8 @@ class NeighborList:
         clock: device step counter, shape (1,).
     """
 
-    def __init__(self, radius: wp.array, box: BoxStruct, *, skin: float, capacity: int, errors, clock, device):
+    def __init__(self, radius: wp.array, box: BoxStruct, *, skin: float, capacity: int, errors, clock, device,
+                 bucket_capacity: int | None = None):
         self.device = device
         self.n = radius.shape[0]
         self.radius = radius
@@ -76,9 +100,18 @@ class NeighborList:
         self.cell_width = 2.0 * self.max_radius + self.skin
         self.errors = errors
         self.clock = clock
-        dim = int(min(128, max(8, math.ceil((2.0 * max(self.n, 1)) ** (1.0 / 3.0)))))
-        self.grid = wp.HashGrid(dim, dim, dim, device=device)
-        self.grid.reserve(max(self.n, 1))
+        diameters = 2.0 * radius.numpy()
+        grid = CellGrid()
+        grid.width = self.cell_width
+        lengths = tuple(float(box.lengths[k]) for k in range(3))
+        grid.dims = wp.vec3i(*bucket_dims(lengths, self.cell_width, self.n))
+        grid.bucket_capacity = int(bucket_capacity or estimate_bucket_capacity(diameters, self.skin))
+        buckets = int(grid.dims[0] * grid.dims[1] * grid.dims[2])
+        grid.count = wp.zeros(buckets, dtype=wp.int32, device=device)
+        grid.members = wp.zeros(buckets * grid.bucket_capacity, dtype=wp.int32, device=device)
+        self.grid = grid
+        self.buckets = buckets
+        self._partial = wp.zeros(_PARTIAL_SUMS, dtype=wp.vec3d, device=device)
         self.points = wp.zeros(self.n, dtype=wp.vec3, device=device)
         self.reference = wp.zeros(self.n, dtype=wp.vec3d, device=device)
         self.displacement = wp.zeros(self.n, dtype=wp.vec3d, device=device)
@@ -87,6 +120,10 @@ class NeighborList:
         self.rebuilds = wp.zeros(1, dtype=wp.int64, device=device)
         self.table = allocate_contact_table(self.n, self.capacity, device)
         self._scratch = allocate_contact_table(self.n, self.capacity, device)
+
+    def grid_bytes(self) -> int:
+        """Device bytes of the bucket table."""
+        return self.buckets * 4 * (1 + self.grid.bucket_capacity)
 
     def required_box_width(self) -> float:
         """Smallest periodic box edge [m] for which every pair is found exactly once."""
@@ -102,7 +139,8 @@ class NeighborList:
             return
         wp.launch(kn.displacement_since_build, self.n, inputs=[position, self.reference, self.displacement],
                   device=self.device)
-        wp.utils.array_sum(self.displacement, out=self.displacement_sum)
+        wp.launch(kn.partial_sums, _PARTIAL_SUMS, inputs=[self.displacement, self._partial], device=self.device)
+        wp.launch(kn.total_sum, 1, inputs=[self._partial, self.displacement_sum], device=self.device)
         wp.launch(
             kn.flag_rebuild,
             self.n,
@@ -117,12 +155,13 @@ class NeighborList:
             return
         wp.launch(kn.prepare_grid_points, self.n, inputs=[position, self.box, self.points, self.reference],
                   device=self.device)
-        self.grid.build(self.points, self.cell_width)
+        wp.launch(kn.clear_buckets, self.buckets, inputs=[self.grid], device=self.device)
+        wp.launch(kn.bin_particles, self.n, inputs=[self.points, self.grid, self.clock, self.errors], device=self.device)
         wp.launch(
             kn.build_neighbor_list,
             self.n,
             inputs=[
-                self.grid.id, self.points, self.radius, self.max_radius, self.skin, self.box,
+                self.grid, self.points, self.radius, self.max_radius, self.skin, self.box,
                 self.table, self._scratch, self.clock, self.errors,
             ],
             device=self.device,

@@ -53,6 +53,7 @@ _ERROR_TEXT = {
     kerr.RUNAWAY_SPEED: "runaway speed",
     kerr.WALL_PENETRATION: "wall penetration",
     kerr.NEIGHBOR_OVERFLOW: "contact-table overflow",
+    kerr.CELL_OVERFLOW: "cell-list bucket overflow",
 }
 
 
@@ -92,6 +93,7 @@ class Simulation:
         self._valid = True
         self._step = 0
         self._open_buffers = None
+        self._graph_ran_once = False
         self._floor_count = None
         self._setup(**_particles)
         self._no_stats = disabled_stats(self.device)
@@ -209,7 +211,8 @@ class Simulation:
         self._errors = errors
 
         self.neighbors = NeighborList(
-            p.radius, box, skin=self.skin, capacity=capacity, errors=errors, clock=self.clock, device=dev
+            p.radius, box, skin=self.skin, capacity=capacity, errors=errors, clock=self.clock, device=dev,
+            bucket_capacity=cfg.neighbors.bucket_capacity,
         )
         for axis in range(2):
             if cfg.box.periodic[axis] and cfg.box.lengths[axis] < self.neighbors.required_box_width():
@@ -250,24 +253,38 @@ class Simulation:
         if not self._valid:
             raise SimulationError("this simulation stopped on an error earlier; its state is invalid")
         interval = self.config.guard.check_interval
-        graph = None
-        if self._use_graph:
-            graph = self._graphs.get(key)
-            if graph is None:
-                with wp.ScopedCapture(device=self.device, force_module_load=False) as capture:
-                    self._launch_step(drive, damping_rate, stats)
-                graph = self._graphs[key] = capture.graph
+        graph = self._graph_for(key, drive, damping_rate, stats) if self._use_graph else None
         done = 0
         while done < steps:
             chunk = min(interval, steps - done)
             for _ in range(chunk):
-                if graph is not None:
+                if graph is not None and self._graph_ran_once:
+                    self._graph_ran_once = False  # the instantiating launch already made this step
+                elif graph is not None:
                     wp.capture_launch(graph)
                 else:
                     self._launch_step(drive, damping_rate, stats)
             done += chunk
             self._step += chunk
             self._check_errors()
+
+    def _graph_for(self, key, drive, damping_rate, stats):
+        """The captured step for this mode, or None (plain launches) if capture fails on this setup."""
+        graph = self._graphs.get(key)
+        if graph is not None:
+            return graph
+        try:
+            with wp.ScopedCapture(device=self.device, force_module_load=False) as capture:
+                self._launch_step(drive, damping_rate, stats)
+            wp.capture_launch(capture.graph)  # instantiate (and run) once: this is where it can fail
+        except RuntimeError as exc:
+            log.warning("CUDA graph capture failed (%s); falling back to kernel-by-kernel launches", exc)
+            self._use_graph = False
+            # the failed launch ran nothing; the capture itself launched nothing either
+            return None
+        self._graphs[key] = capture.graph
+        self._graph_ran_once = True
+        return capture.graph
 
     def step(self, n: int = 1):
         """Advance n time steps of the vibrated container."""
@@ -337,6 +354,12 @@ class Simulation:
                 f"index) has more partners within the cutoff than the {capacity} slots of the contact table, "
                 f"and the fullest row needs {int(v)}; set neighbors.capacity >= {int(v)} (or reduce the skin)",
                 particle=i, needed=int(v), capacity=capacity,
+            )
+        if code == kerr.CELL_OVERFLOW:
+            raise SimulationError(
+                f"{_ERROR_TEXT[code]} {where}: a cell holds {int(v)} particles but its bucket "
+                f"{self.neighbors.grid.bucket_capacity}; set neighbors.bucket_capacity >= {int(v)}. "
+                f"Likely cause: particles piled far above the box height or heavily overlapping"
             )
         if code == kerr.WALL_PENETRATION:
             detail = f"overlap {v:.3g} radii > limit {self.config.guard.penetration_limit}"
@@ -440,12 +463,13 @@ class Simulation:
         return float(self.open_contacts()[0].sum())
 
     def memory_bytes(self) -> int:
-        """Device memory held by the particle state and contact tables [bytes] (excluding the grid)."""
+        """Device memory held by the particle state, contact tables and cell list [bytes]."""
         per_particle = 8 * 3 * 6 + 8 * 6 + 4 + 8 * 3 * 3 + 4  # state, scalars, list buffers, points
         return (
             self.n * per_particle
             + 2 * contact_table_bytes(self.n, self.neighbors.capacity)
             + contact_table_bytes(self.n, len(WALL_NAMES))
+            + self.neighbors.grid_bytes()
         )
 
     def __repr__(self):
