@@ -7,7 +7,38 @@ SI units throughout. The public API::
     sim.step(n); sim.run(duration=... | cycles=...); sim.state()
 """
 
+import os as _os
+import sys as _sys
+
 from ._version import __version__
+
+
+def _source_checkout_kernels():
+    """In a source checkout used through PYTHONPATH (no install), map the top-level kernels/ to
+    warpdem.kernels, as pip install does (pyproject.toml [tool.setuptools.package-dir])."""
+    here = _os.path.dirname(_os.path.abspath(__file__))
+    source = _os.path.join(_os.path.dirname(here), "kernels")
+    if _os.path.isdir(_os.path.join(here, "kernels")) or "warpdem.kernels" in _sys.modules:
+        return
+    try:
+        import importlib.util
+
+        if importlib.util.find_spec("warpdem.kernels") is not None:
+            return  # an (editable) install provides it
+    except (ImportError, ValueError):
+        pass
+    if _os.path.isfile(_os.path.join(source, "__init__.py")):
+        import importlib.util
+
+        spec = importlib.util.spec_from_file_location(
+            "warpdem.kernels", _os.path.join(source, "__init__.py"), submodule_search_locations=[source]
+        )
+        module = importlib.util.module_from_spec(spec)
+        _sys.modules["warpdem.kernels"] = module
+        spec.loader.exec_module(module)
+
+
+_source_checkout_kernels()
 from .config import SimulationConfig
 from .container import Box, Vibration
 from .errors import ConfigError, ContactCapacityError, ParticleInputError, SimulationError, WarpdemError

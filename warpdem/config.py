@@ -95,7 +95,11 @@ class SimulationConfig:
     @classmethod
     def from_mapping(cls, mapping: Mapping | None) -> "SimulationConfig":
         """Build and validate a config from nested mappings; raises ConfigError."""
-        mapping = dict(mapping or {})
+        if mapping is None:
+            mapping = {}
+        if not isinstance(mapping, Mapping):
+            raise ConfigError(f"a config must be a mapping of sections, got {type(mapping).__name__}")
+        mapping = dict(mapping)
         _reject_unknown(mapping, _TOP_KEYS, "")
         gravity = _number(mapping.get("gravity", 9.81), "gravity", minimum=0.0)
         box = _box(mapping.get("container", {}))
