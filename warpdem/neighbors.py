@@ -77,7 +77,7 @@ def contact_table_bytes(n: int, capacity: int) -> int:
 
 
 class NeighborList:
-    """Half Verlet list on a Warp HashGrid; owns the particle-pair contact table.
+    """Half Verlet list on a binned cell list; owns the particle-pair contact table.
 
     Args:
         radius: particle radii [m], device array of shape (N,).
