@@ -5,8 +5,8 @@
 Prints, 16 times a cycle, the phase, the container displacement s(t), the layer's
 centre-of-mass height, its clearance above the floor (lowest particle bottom) and the
 number of floor contacts, so take-off (clearance > 0, no floor contacts) and landing
-(clearance back to ~0) are visible. Heights are in the container frame. An
-interim driver: the full CLI with HDF5 output is tracked in the driver issue.
+(clearance back to ~0) are visible. Heights are in the container frame. For
+runs with HDF5 output use `warpdem run CONFIG`.
 """
 
 import argparse
