@@ -7,11 +7,11 @@ steps of the vibration clock:
 - phase snapshots: ``output.snapshots_per_cycle`` frames at phases j / P of every
   ``output.snapshot_every_cycles``-th cycle, at step round((c + j/P) T / dt);
 - landing snapshots (``output.landing_snapshots``): the floor contacts are polled 256 times
-  a cycle; the layer is airborne once they fall to <= 5% of the most seen in the last two
-  cycles, and it has landed at the first poll after at least 8 airborne polls (1/32 cycle)
-  with >= 5% again (and at least one contact): a frame is written there, at most one per
-  half cycle. The short airborne minimum ignores ragged take-offs, where a few grains
-  touch the floor again while the layer lifts off;
+  a cycle; a poll is airborne when they are <= 5% of the most seen in the last two cycles,
+  and the layer has landed at the first poll with at least one floor contact after at least
+  8 airborne polls (1/32 cycle), at most once per half cycle: a frame is written there. The
+  airborne minimum ignores ragged take-offs, the half-cycle refractory time single grains
+  that touch the floor during the flight;
 - observables: ``output.observables_per_cycle`` samples a cycle of container displacement,
   drive phase, kinetic energies, centre-of-mass height, floor clearance (lowest particle
   bottom), floor contacts, and (with
@@ -62,16 +62,16 @@ class LandingDetector:
         self.history.append(int(contacts))
         window = self.history[-2 * self.polls_per_cycle:]
         peak = max(window)
-        threshold = max(1.0, self.fraction * peak)
         poll = len(self.history) - 1
-        if peak > 0 and contacts <= self.fraction * peak:
-            self.airborne += 1
-            return False
-        flew = self.airborne >= self.min_airborne
-        self.airborne = 0
-        if flew and contacts >= threshold and poll - self.last_landing_poll >= self.polls_per_cycle // 2:
+        refractory = poll - self.last_landing_poll < self.polls_per_cycle // 2
+        if contacts >= 1 and self.airborne >= self.min_airborne and not refractory:
+            self.airborne = 0
             self.last_landing_poll = poll
             return True
+        if peak > 0 and contacts <= self.fraction * peak:
+            self.airborne += 1
+        else:
+            self.airborne = 0
         return False
 
     def state_dict(self):
