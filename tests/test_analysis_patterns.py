@@ -1,0 +1,103 @@
+"""Synthetic height fields of known wavelength and symmetry are measured correctly."""
+
+import numpy as np
+import pytest
+
+from warpdem.analysis import height_field, height_field_from_image, radial_spectrum, symmetry, temporal_response
+from warpdem.analysis.heightfield import HeightField
+
+L = 0.02
+N = 256
+
+
+def field(vectors, *, periodic=True, noise=0.0, seed=0, amplitude=1e-4, shift=(0.0, 0.0)):
+    """Sum of cosines with wavevectors given in cycles per box, as a HeightField."""
+    x = (np.arange(N) + 0.5) * L / N
+    X, Y = np.meshgrid(x + shift[0], x + shift[1])
+    z = sum(np.cos(2 * np.pi * (a * X + b * Y) / L) for a, b in vectors)
+    z = amplitude * z / len(vectors)
+    z = z + noise * amplitude * np.random.default_rng(seed).normal(size=z.shape)
+    return HeightField(z=z + 1e-3, spacing=(L / N, L / N), lengths=(L, L), periodic=(periodic, periodic))
+
+
+def measure(hf):
+    spec = radial_spectrum(hf)
+    return spec, symmetry(spec, rms=float(hf.z.std()), flat_rms=1e-9)
+
+
+@pytest.mark.parametrize("a, b", [(8, 0), (7, 3), (5, 5), (3, 9)])
+@pytest.mark.parametrize("kind", ["stripes", "squares"])
+def test_grid_patterns_periodic(kind, a, b):
+    vectors = [(a, b)] if kind == "stripes" else [(a, b), (-b, a)]
+    spec, sym = measure(field(vectors, noise=0.3, seed=a + b))
+    expected = L / np.hypot(a, b)
+    assert spec.wavelength == pytest.approx(expected, rel=0.03)
+    assert sym.label == kind, sym
+
+
+@pytest.mark.parametrize("angle", [0.0, 17.0, 40.0])
+@pytest.mark.parametrize("periodic", [True, False])
+def test_hexagons_off_grid_with_ten_wavelengths(angle, periodic):
+    n_waves = 10.5
+    th = np.deg2rad(angle) + np.deg2rad([0, 120, 240])
+    vectors = [(n_waves * np.cos(t), n_waves * np.sin(t)) for t in th]
+    spec, sym = measure(field(vectors, periodic=periodic, noise=0.2))
+    assert spec.wavelength == pytest.approx(L / n_waves, rel=0.03)
+    assert sym.label == "hexagons", sym
+    assert sym.q6 > 0.6 and sym.q2 < 0.4 and sym.q4 < 0.4
+
+
+@pytest.mark.parametrize("kind", ["stripes", "squares"])
+def test_walled_box_off_grid(kind):
+    k = 9.3  # not on the Fourier grid: the Hann window keeps the leakage local
+    vectors = [(k * np.cos(0.3), k * np.sin(0.3))]
+    if kind == "squares":
+        vectors.append((-k * np.sin(0.3), k * np.cos(0.3)))
+    spec, sym = measure(field(vectors, periodic=False, noise=0.2))
+    assert spec.wavelength == pytest.approx(L / k, rel=0.03)
+    assert sym.label == kind
+
+
+def test_flat_and_disordered():
+    hf = field([(6, 0)], amplitude=0.0)
+    _, sym = measure(hf)
+    assert sym.label == "flat"
+    noise = HeightField(z=np.random.default_rng(1).normal(size=(N, N)) * 1e-5, spacing=(L / N, L / N),
+                        lengths=(L, L), periodic=(True, True))
+    _, sym = measure(noise)
+    assert sym.label in ("disordered", "mixed") and sym.label != "hexagons"
+
+
+def test_quantisation_and_uncertainty():
+    spec, _ = measure(field([(8, 0)]))
+    assert spec.quantised_wavelength == pytest.approx(L / 8)
+    assert 0 < spec.uncertainty < 0.1 * spec.wavelength
+
+
+def test_height_field_of_known_spheres_and_image_roundtrip():
+    d = 1e-3
+    xs = (np.arange(4) + 0.5) * 2.5e-3
+    pos = np.array([(x, y, 0.5 * d + (1e-3 if (i + j) % 2 else 0.0)) for i, x in enumerate(xs)
+                    for j, y in enumerate(xs)])
+    hf = height_field(pos, np.full(len(pos), d), (0.01, 0.01), 4)
+    expected = np.array([[d + (1e-3 if (i + j) % 2 else 0) for i in range(4)] for j in range(4)])
+    np.testing.assert_allclose(hf.z, expected)
+    grey = (hf.z - hf.z.min()) / np.ptp(hf.z)
+    back = height_field_from_image((grey * 255).astype(np.uint8), (0.01, 0.01), z_range=(hf.z.min(), hf.z.max()))
+    np.testing.assert_allclose(back.z, hf.z, atol=np.ptp(hf.z) / 255)
+
+
+def test_temporal_response_labels():
+    base = field([(6, 0), (0, 6)]).z - 1e-3
+    other = field([(4, 3), (-3, 4)]).z - 1e-3
+    rng = np.random.default_rng(3)
+    noisy = lambda z: z + 0.1 * z.std() * rng.normal(size=z.shape)  # noqa: E731
+    f2 = [noisy(base * (-1) ** c) for c in range(8)]  # inverts every cycle
+    assert temporal_response(f2).label == "f/2"
+    f4 = [noisy([base, other, -base, -other][c % 4]) for c in range(9)]  # repeats after 4 cycles
+    r = temporal_response(f4)
+    assert r.label == "f/4" and r.lag4 > 0.8 and r.lag2 < -0.5
+    same = [noisy(base) for _ in range(5)]
+    assert temporal_response(same).label == "f"
+    random = [noisy(rng.normal(size=base.shape)) for _ in range(6)]
+    assert temporal_response(random).label == "none"
