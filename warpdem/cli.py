@@ -91,7 +91,8 @@ def _check(args):
     from .config import load_config
     from .layers import particles_from_config
     from .materials import shortest_contact_duration
-    from .neighbors import contact_table_bytes, estimate_capacity
+    from .neighbors import estimate_capacity
+    from .simulation import state_bytes
 
     config = load_config(args.config, args.set)
     p = particles_from_config(config)
@@ -105,7 +106,7 @@ def _check(args):
     skin = config.neighbors.skin or 0.2 * d.min()
     cap = config.neighbors.capacity or estimate_capacity(d, skin)
     n = len(d)
-    mem = n * (8 * 3 * 6 + 8 * 6 + 4 + 8 * 3 * 3 + 4) + 2 * contact_table_bytes(n, cap) + contact_table_bytes(n, 6)
+    mem = state_bytes(n, cap)
     lines = [f"config {args.config}: valid", f"particles        {n}"]
     for size, count in zip(sizes, counts):
         lines.append(f"  d = {size * 1e3:.4g} mm   {count}")

@@ -464,16 +464,16 @@ class Simulation:
 
     def memory_bytes(self) -> int:
         """Device memory held by the particle state, contact tables and cell list [bytes]."""
-        per_particle = 8 * 3 * 6 + 8 * 6 + 4 + 8 * 3 * 3 + 4  # state, scalars, list buffers, points
-        return (
-            self.n * per_particle
-            + 2 * contact_table_bytes(self.n, self.neighbors.capacity)
-            + contact_table_bytes(self.n, len(WALL_NAMES))
-            + self.neighbors.grid_bytes()
-        )
+        return state_bytes(self.n, self.neighbors.capacity) + self.neighbors.grid_bytes()
 
     def __repr__(self):
         return (f"Simulation(n={self.n}, device={self.device}, dt={self.dt:.3g} s, steps={self._step}, "
                 f"box={self.config.box.lengths})")
 
 
+
+
+def state_bytes(n: int, capacity: int) -> int:
+    """Device bytes of n particles' state and contact tables (pair capacity ``capacity``), without the cell list."""
+    per_particle = 8 * 3 * 6 + 8 * 6 + 4 + 8 * 3 * 3 + 4  # vectors, scalars, list buffers, float32 points
+    return n * per_particle + 2 * contact_table_bytes(n, capacity) + contact_table_bytes(n, len(WALL_NAMES))
