@@ -101,3 +101,55 @@ def test_temporal_response_labels():
     assert temporal_response(same).label == "f"
     random = [noisy(rng.normal(size=base.shape)) for _ in range(6)]
     assert temporal_response(random).label == "none"
+
+
+# ------------------------------------------------------------------ network metrics
+from warpdem.analysis.network import find_nodes, network_metrics  # noqa: E402
+
+
+def lattice(kind, spacing=1e-3, n=12, noise=0.0, seed=0):
+    rng = np.random.default_rng(seed)
+    if kind == "square":
+        pts = np.array([(i, j) for i in range(n) for j in range(n)], float) * spacing
+    elif kind == "triangular":
+        pts = np.array([(i + 0.5 * (j % 2), j * np.sqrt(3) / 2) for i in range(n) for j in range(n)]) * spacing
+    else:  # honeycomb: triangular lattice with two nodes per cell
+        a1, a2 = np.array([1.0, 0.0]), np.array([0.5, np.sqrt(3) / 2])
+        base = [np.zeros(2), (a1 + a2) / 3]
+        pts = np.array([i * a1 + j * a2 + b for i in range(-n, 2 * n) for j in range(n) for b in base]) * spacing
+        pts = pts[(pts[:, 0] >= 0) & (pts[:, 0] < n * spacing)]
+    pts = pts + 2 * spacing + noise * spacing * rng.normal(size=pts.shape)
+    box = (pts[:, 0].max() + 2 * spacing, pts[:, 1].max() + 2 * spacing)
+    return pts, box
+
+
+@pytest.mark.parametrize("kind, degree, angle, sides, p", [
+    ("square", 4, 90.0, 4, 4), ("triangular", 6, 60.0, 6, 3), ("honeycomb", 3, 120.0, 3, 6)])
+@pytest.mark.parametrize("noise", [0.0, 0.03])
+def test_perfect_lattices_give_textbook_metrics(kind, degree, angle, sides, p, noise):
+    pts, box = lattice(kind, noise=noise, seed=7)
+    m = network_metrics(pts, box)
+    assert m.mean_angle == pytest.approx(angle, rel=0.02)
+    assert np.median(m.edges_per_cell) == sides and np.mean(m.edges_per_cell == sides) > 0.9
+    assert m.complete_cells > 20 and m.total_angles > 20 * degree
+    assert m.p_max == p and np.median(m.vertex_degree) == p
+
+
+def test_nodes_found_on_a_square_pattern():
+    # peaks off the periodic seam: a peak split by the seam is found twice (documented limitation)
+    hf = field([(8, 0), (0, 8)], amplitude=1e-4, shift=(L / 16, L / 16))
+    nodes = find_nodes(hf, min_separation=0.5 * L / 8, prominence=0.5)
+    assert len(nodes) == 64  # one peak per period cell
+    m = network_metrics(nodes, hf.lengths, margin=0.5 * L / 8)
+    assert m.p_max == 4 and m.mean_angle == pytest.approx(90.0, rel=0.02)
+
+
+def test_vertical_amplitude_names_two_measures():
+    from warpdem.analysis import vertical_amplitude
+
+    pos = np.array([[1e-3, 1e-3, 0.5e-3], [3e-3, 1e-3, 2.0e-3], [1e-3, 3e-3, 0.8e-3]])
+    d = np.full(3, 1e-3)
+    hf = height_field(pos, d, (4e-3, 4e-3), 2)
+    amp = vertical_amplitude(pos, d, hf)
+    assert amp.extension == pytest.approx(2.5e-3 - 0.0)
+    assert amp.peak_to_valley == pytest.approx(np.ptp(hf.z)) and amp.peak_to_valley < amp.extension

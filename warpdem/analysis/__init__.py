@@ -1,7 +1,9 @@
 """Pattern and segregation analysis on numpy arrays (no GPU): small pure functions returning
 frozen dataclasses whose fields carry SI units. See docs/analysis.md for the definitions."""
 
+from .amplitude import VerticalAmplitude, vertical_amplitude
 from .heightfield import HeightField, height_field, height_field_from_image
+from .network import NetworkMetrics, find_nodes, network_metrics
 from .segregation import SegregationProfile, lacey_index, segregation_profile
 from .spectrum import SpectrumResult, radial_spectrum
 from .symmetry import SymmetryResult, symmetry
@@ -10,5 +12,6 @@ from .temporal import TemporalResponse, temporal_response
 __all__ = [
     "HeightField", "height_field", "height_field_from_image", "SpectrumResult", "radial_spectrum",
     "SymmetryResult", "symmetry", "TemporalResponse", "temporal_response", "SegregationProfile",
-    "segregation_profile", "lacey_index",
+    "segregation_profile", "lacey_index", "VerticalAmplitude", "vertical_amplitude", "NetworkMetrics",
+    "find_nodes", "network_metrics",
 ]

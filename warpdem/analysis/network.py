@@ -1,0 +1,147 @@
+"""Network metrics of a cellular pattern, in the spirit of the paper's Voronoi analysis (Table 5).
+
+Nodes are the pattern's peaks (local maxima of the height field, or given points). Their Voronoi
+diagram splits the plane into cells; two nodes are joined by a line when their cells share an
+edge longer than ``edge_tolerance`` x the median line length (so the zero-length "edges" between
+diagonal neighbours of a square lattice do not count). Measured:
+
+- cells: Voronoi cells that are bounded and lie wholly inside the box are complete;
+  ``edges_per_cell`` counts the edges (longer than the tolerance) of each complete cell;
+- angles: at every node with a complete cell, the angles between angularly consecutive lines (a
+  node with k lines has k angles); ``total_angles``, ``mean_angle`` [deg] and their distribution;
+- p: the network of cell-boundary vertices, where ridges meet. Voronoi vertices closer than
+  ``merge_tolerance`` x the median line length are merged first (four squares meeting at a corner
+  give two nearly coincident vertices once noise is added); p of a vertex is the number of
+  distinct cell edges leaving it, ``p_max`` the largest. Ideal lattices: triangular nodes
+  (hexagonal cells) p = 3, square p = 4, honeycomb nodes (triangular cells, the "flower") p = 6.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+from scipy.spatial import Voronoi
+
+from .heightfield import HeightField
+
+
+@dataclass(frozen=True)
+class NetworkMetrics:
+    nodes: np.ndarray  # (M, 2) [m]
+    lines: np.ndarray  # (E, 2) node index pairs
+    total_angles: int
+    mean_angle: float  # [deg]
+    angles: np.ndarray  # all angles [deg]
+    complete_cells: int
+    edges_per_cell: np.ndarray  # (complete_cells,)
+    vertex_degree: np.ndarray  # p of each merged boundary vertex inside the box
+    p_max: int
+
+
+def find_nodes(field: HeightField, *, min_separation: float, prominence: float = 0.0) -> np.ndarray:
+    """Local maxima [m] of the height field at least ``min_separation`` [m] apart, higher than
+    the field's mean by ``prominence`` x its standard deviation; tied neighbouring maxima are
+    one node at their centroid. Limitation: a peak that straddles a periodic seam is found on
+    both sides (not merged across the seam yet)."""
+    size = max(3, int(round(min_separation / field.spacing[0])) | 1)
+    mode = "wrap" if all(field.periodic) else "nearest"
+    peaks = (field.z == ndimage.maximum_filter(field.z, size=size, mode=mode))
+    peaks &= field.z > field.z.mean() + prominence * field.z.std()
+    labels, count = ndimage.label(peaks)  # tied neighbouring maxima form one node at their centroid
+    if count == 0:
+        return np.zeros((0, 2))
+    iy, ix = np.array(ndimage.center_of_mass(peaks, labels, range(1, count + 1))).T
+    return np.column_stack([(ix + 0.5) * field.spacing[0], (iy + 0.5) * field.spacing[1]])
+
+
+def network_metrics(nodes, lengths, *, edge_tolerance=0.2, merge_tolerance=0.2, margin=None) -> NetworkMetrics:
+    """Metrics of the node network in a box [0, Lx] x [0, Ly] (see the module docstring).
+
+    ``margin`` [m]: boundary vertices are counted only when they lie at least this far inside
+    the box (default: one median line length), so the box edge does not create fake vertices.
+    """
+    pts = np.asarray(nodes, float)
+    vor = Voronoi(pts)
+    ridge_len = np.array([
+        np.linalg.norm(vor.vertices[a] - vor.vertices[b]) if a >= 0 and b >= 0 else np.inf
+        for a, b in vor.ridge_vertices
+    ])
+    dists = np.linalg.norm(pts[vor.ridge_points[:, 0]] - pts[vor.ridge_points[:, 1]], axis=1)
+    scale = float(np.median(dists[np.isfinite(ridge_len)])) if np.isfinite(ridge_len).any() else float(np.median(dists))
+    keep = ridge_len > edge_tolerance * scale
+    lines = vor.ridge_points[keep]
+    margin = scale if margin is None else margin
+    in_box = lambda p: (p[:, 0] > 0) & (p[:, 0] < lengths[0]) & (p[:, 1] > 0) & (p[:, 1] < lengths[1])  # noqa: E731
+    # a node is interior when its cell is complete: bounded, every vertex inside the box
+    complete = np.zeros(len(pts), dtype=bool)
+    edges_per_cell = []
+    for i in range(len(pts)):
+        region = vor.regions[vor.point_region[i]]
+        if not region or -1 in region or not in_box(vor.vertices[region]).all():
+            continue
+        complete[i] = True
+        poly = vor.vertices[region]
+        sides = np.linalg.norm(np.roll(poly, -1, axis=0) - poly, axis=1)
+        edges_per_cell.append(int(np.count_nonzero(sides > edge_tolerance * scale)))
+    edges_per_cell = np.array(edges_per_cell, dtype=int)
+
+    # angles at interior nodes, between angularly consecutive lines
+    neighbours = [[] for _ in range(len(pts))]
+    for a, b in lines:
+        neighbours[a].append(b)
+        neighbours[b].append(a)
+    angles = []
+    for i in np.flatnonzero(complete):
+        if len(neighbours[i]) < 2:
+            continue
+        v = pts[neighbours[i]] - pts[i]
+        theta = np.sort(np.arctan2(v[:, 1], v[:, 0]))
+        gaps = np.diff(np.concatenate([theta, [theta[0] + 2 * np.pi]]))
+        angles.extend(np.degrees(gaps))
+    angles = np.array(angles)
+
+    # boundary-vertex network: merge close Voronoi vertices, count distinct edges leaving each
+    verts = vor.vertices
+    label = np.arange(len(verts))
+    order = np.argsort(verts[:, 0])
+    for a_idx, a in enumerate(order):  # union of vertices within merge_tolerance * scale
+        for b in order[a_idx + 1:]:
+            if verts[b, 0] - verts[a, 0] > merge_tolerance * scale:
+                break
+            if np.linalg.norm(verts[a] - verts[b]) <= merge_tolerance * scale:
+                la, lb = _find(label, a), _find(label, b)
+                label[max(la, lb)] = min(la, lb)
+    root = np.array([_find(label, k) for k in range(len(verts))])
+    edges = set()
+    for (a, b), ok in zip(vor.ridge_vertices, np.isfinite(ridge_len)):
+        if not ok:
+            continue
+        ra, rb = root[a], root[b]
+        if ra != rb:
+            edges.add((min(ra, rb), max(ra, rb)))
+    degree = np.zeros(len(verts), dtype=int)
+    for ra, rb in edges:
+        degree[ra] += 1
+        degree[rb] += 1
+    is_root = root == np.arange(len(verts))
+    centre = verts.copy()
+    for r in np.flatnonzero(is_root):
+        centre[r] = verts[root == r].mean(axis=0)
+    interior = is_root & (centre[:, 0] > margin) & (centre[:, 0] < lengths[0] - margin) & \
+        (centre[:, 1] > margin) & (centre[:, 1] < lengths[1] - margin)
+    vertex_degree = degree[interior]
+    return NetworkMetrics(
+        nodes=pts, lines=lines, total_angles=int(len(angles)),
+        mean_angle=float(angles.mean()) if len(angles) else float("nan"), angles=angles,
+        complete_cells=int(len(edges_per_cell)), edges_per_cell=edges_per_cell,
+        vertex_degree=vertex_degree, p_max=int(vertex_degree.max()) if len(vertex_degree) else 0,
+    )
+
+
+def _find(label, k):
+    while label[k] != k:
+        label[k] = label[label[k]]
+        k = label[k]
+    return k
