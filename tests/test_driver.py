@@ -134,3 +134,25 @@ def test_check_prints_derived_quantities(capsys):
     assert main(["check", str(ROOT / "configs" / "paper_mono_g2.9_f20.yaml")]) == 0
     out = capsys.readouterr().out
     assert "107632" in out and "f* = f sqrt(h/g) 0.2137" in out and "amplitude b      1.802 mm" in out
+
+
+def test_analyze_writes_one_row_per_landing_with_units(finished_run):
+    import csv
+    import json
+
+    assert main(["analyze", str(finished_run)]) == 0
+    out = finished_run / "analysis"
+    with h5py.File(finished_run / "trajectory.h5") as f:
+        landings = int(np.count_nonzero(f["particles/all/frame_kind/value"][()] == 1))
+    with open(out / "landings.csv") as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0][:4] == ["step [1]", "time [s]", "cycle [1]", "wavelength [m]"]
+    assert len(rows) - 1 == landings
+    with h5py.File(out / "analysis.h5") as h:
+        assert h["landings/wavelength"].attrs["unit"] == "m" and len(h["landings/wavelength"]) == landings
+        ext = h["landings/vertical_extension"][()]
+        assert np.all(ext > 0) and np.all(ext >= h["landings/peak_to_valley"][()])
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["count"] == landings and sum(summary["labels"].values()) == landings
+    # 3 cycles of 4 phase frames (+ t = 0): every phase has >= 3 cycles for the temporal response
+    assert len(summary["temporal_response_by_phase"]) == 4

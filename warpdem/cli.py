@@ -1,4 +1,4 @@
-"""Command line: ``warpdem run CONFIG``, ``warpdem run --resume DIR``, ``warpdem check CONFIG``, ``warpdem bench``.
+"""Command line: ``warpdem run CONFIG``, ``run --resume DIR``, ``check CONFIG``, ``analyze RUN_DIR``, ``bench``.
 
 Exit status: 0 success, 1 simulation or checkpoint error, 2 usage or configuration error.
 Errors are one line on stderr; ``--debug`` shows the traceback.
@@ -29,6 +29,10 @@ def _parser():
     check = sub.add_parser("check", help="validate a config and print its derived quantities")
     check.add_argument("config")
     check.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    analyze = sub.add_parser("analyze", help="pattern and segregation analysis of a run folder")
+    analyze.add_argument("run_dir")
+    analyze.add_argument("--frames", choices=["landing", "phase", "all"], default="landing")
+    analyze.add_argument("--resolution", type=int, default=None, help="height-field cells along x")
     sub.add_parser("bench", help="throughput benchmark (see warpdem-bench --help)", add_help=False)
     return p
 
@@ -48,6 +52,12 @@ def main(argv=None) -> int:
     try:
         if args.command == "check":
             return _check(args)
+        if args.command == "analyze":
+            from .analysis.run import analyze_run
+
+            folder = analyze_run(args.run_dir, resolution=args.resolution, frames=args.frames)
+            print(f"analysis written: {folder}")
+            return 0
         return _run(args, parser)
     except (ConfigError, ParticleInputError) as exc:
         if args.debug:

@@ -1,0 +1,163 @@
+"""``warpdem analyze RUN_DIR``: the analysis of a run folder, written to ``RUN_DIR/analysis/``.
+
+- ``landings.csv`` and ``analysis.h5`` (group ``landings``): one row per landing frame with
+  time [s], cycle, wavelength [m] (and its box-quantised value and uncertainty), vertical
+  extension and surface peak-to-valley [m], Q2/Q4/Q6, symmetry label, network metrics
+  (nodes, total angles, mean angle [deg], complete cells, mean edges per cell, p_max);
+- ``analysis.h5`` group ``segregation`` (runs with several species): per landing frame the
+  volume-fraction profiles, species centre-of-mass heights and the Lacey index;
+- ``summary.json``: medians over the landings, the temporal response of the phase frames
+  (per phase, over successive cycles) and the labels' counts.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import warnings
+from collections import Counter
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from .amplitude import vertical_amplitude
+from .heightfield import height_field
+from .network import find_nodes, network_metrics
+from .segregation import lacey_index, segregation_profile
+from .spectrum import radial_spectrum
+from .symmetry import symmetry
+from .temporal import temporal_response
+
+COLUMNS = [
+    ("step", "1"), ("time", "s"), ("cycle", "1"), ("wavelength", "m"), ("wavelength_quantised", "m"),
+    ("wavelength_uncertainty", "m"), ("vertical_extension", "m"), ("peak_to_valley", "m"), ("q2", "1"),
+    ("q4", "1"), ("q6", "1"), ("label", "-"), ("nodes", "1"), ("total_angles", "1"), ("mean_angle", "deg"),
+    ("complete_cells", "1"), ("mean_edges_per_cell", "1"), ("p_max", "1"), ("lacey_index", "1"),
+]
+
+
+def _read(run_dir: Path):
+    f = h5py.File(run_dir / "trajectory.h5", "r")
+    group = f["particles/all"]
+    info = {
+        "diameter": group["diameter"][()],
+        "species": group["species"][()],
+        "edges": group["box/edges"][()],
+        "periodic": tuple(b == b"periodic" for b in group["box"].attrs["boundary"][:2]),
+        "step": group["position/step"][()],
+        "time": group["position/time"][()],
+        "kind": group["frame_kind/value"][()],
+        "phase": group["frame_phase/value"][()],
+    }
+    return f, group["position/value"], info
+
+
+def _frequency(f):
+    import yaml
+
+    cfg = yaml.safe_load(f["parameters"].attrs["config_yaml"])
+    return float(cfg["vibration"]["frequency"])
+
+
+def analyze_frame(position, info, resolution):
+    d, s = info["diameter"], info["species"]
+    lengths = info["edges"][:2]
+    hf = height_field(position, d, lengths, resolution, periodic=info["periodic"])
+    spec = radial_spectrum(hf)
+    sym = symmetry(spec, rms=float(hf.z.std()), flat_rms=0.05 * float(np.min(d)))
+    amp = vertical_amplitude(position, d, hf)
+    row = {
+        "wavelength": spec.wavelength, "wavelength_quantised": spec.quantised_wavelength,
+        "wavelength_uncertainty": spec.uncertainty, "vertical_extension": amp.extension,
+        "peak_to_valley": amp.peak_to_valley, "q2": sym.q2, "q4": sym.q4, "q6": sym.q6, "label": sym.label,
+    }
+    nodes = find_nodes(hf, min_separation=0.5 * spec.wavelength, prominence=0.5) if math.isfinite(spec.wavelength) else []
+    if len(nodes) >= 4 and sym.label != "flat":
+        net = network_metrics(nodes, lengths)
+        row.update(nodes=len(nodes), total_angles=net.total_angles, mean_angle=net.mean_angle,
+                   complete_cells=net.complete_cells,
+                   mean_edges_per_cell=float(net.edges_per_cell.mean()) if net.complete_cells else float("nan"),
+                   p_max=net.p_max)
+    else:
+        row.update(nodes=len(nodes), total_angles=0, mean_angle=float("nan"), complete_cells=0,
+                   mean_edges_per_cell=float("nan"), p_max=0)
+    seg = None
+    if s.max() > 0:
+        seg = segregation_profile(position, d, s, bins=20)
+        row["lacey_index"] = lacey_index(position, d, s, lengths, cells=(8, 8, 4))
+    else:
+        row["lacey_index"] = float("nan")
+    return row, hf, seg
+
+
+def analyze_run(run_dir, *, resolution=None, frames="landing") -> Path:
+    """Analyse the frames of a run folder (``frames``: "landing", "phase" or "all"); returns the output folder."""
+    run_dir = Path(run_dir)
+    out = run_dir / "analysis"
+    out.mkdir(exist_ok=True)
+    f, positions, info = _read(run_dir)
+    try:
+        frequency = _frequency(f)
+        if resolution is None:
+            resolution = int(math.ceil(info["edges"][0] / float(np.max(info["diameter"]))))
+        select = {"landing": info["kind"] == 1, "phase": info["kind"] == 0,
+                  "all": np.ones_like(info["kind"], bool)}[frames]
+        rows, profiles = [], []
+        for k in np.flatnonzero(select):
+            row, _, seg = analyze_frame(positions[k].astype(np.float64), info, resolution)
+            row.update(step=int(info["step"][k]), time=float(info["time"][k]), cycle=float(info["time"][k] * frequency))
+            rows.append(row)
+            profiles.append(seg)
+        temporal = _temporal(positions, info, resolution)
+    finally:
+        f.close()
+    _write_csv(out / "landings.csv", rows)
+    with h5py.File(out / "analysis.h5", "w") as h:
+        g = h.create_group("landings")
+        for name, unit in COLUMNS:
+            values = [r[name] for r in rows]
+            data = np.array(values, dtype="S16") if name == "label" else np.array(values, dtype=float)
+            g.create_dataset(name, data=data).attrs["unit"] = unit
+        if any(p is not None for p in profiles):
+            sg = h.create_group("segregation")
+            sg.create_dataset("z_edges", data=profiles[0].z_edges).attrs["unit"] = "m"
+            sg.create_dataset("fraction", data=np.array([p.fraction for p in profiles]))
+            sg.create_dataset("com_height", data=np.array([p.com_height for p in profiles])).attrs["unit"] = "m"
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        medians = {name: float(np.nanmedian([r[name] for r in rows])) if rows else None
+                   for name, _ in COLUMNS if name not in ("label", "step", "time", "cycle")}
+    summary = {
+        "frames": frames, "count": len(rows), "resolution": resolution,
+        "labels": dict(Counter(r["label"] for r in rows)),
+        "median": medians,
+        "units": dict(COLUMNS), "temporal_response_by_phase": temporal,
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    return out
+
+
+def _temporal(positions, info, resolution):
+    """Temporal response per snapshot phase, over the cycles (phase frames only)."""
+    result = {}
+    phase_frames = np.flatnonzero(info["kind"] == 0)
+    phases = np.round(info["phase"][phase_frames], 3) % 1.0  # snapshot phases are exact to ~dt/T
+    for ph in np.unique(phases):
+        idx = phase_frames[phases == ph]
+        if len(idx) < 3:
+            continue
+        fields = [height_field(positions[k].astype(np.float64), info["diameter"], info["edges"][:2], resolution,
+                               periodic=info["periodic"]).z for k in idx]
+        r = temporal_response(fields)
+        result[f"{ph:.4f}"] = {"lag1": r.lag1, "lag2": r.lag2, "lag4": r.lag4, "label": r.label, "cycles": len(idx)}
+    return result
+
+
+def _write_csv(path, rows):
+    with open(path, "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow([f"{name} [{unit}]" for name, unit in COLUMNS])
+        for r in rows:
+            writer.writerow([r[name] for name, _ in COLUMNS])
