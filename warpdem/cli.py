@@ -33,6 +33,11 @@ def _parser():
     analyze.add_argument("run_dir")
     analyze.add_argument("--frames", choices=["landing", "phase", "all"], default="landing")
     analyze.add_argument("--resolution", type=int, default=None, help="height-field cells along x")
+    render = sub.add_parser("render", help="off-screen PNG renders of a run's frames")
+    render.add_argument("run_dir")
+    render.add_argument("--frames", choices=["landing", "phase", "all", "last"], default="last")
+    render.add_argument("--view", nargs="+", choices=["top", "side", "3d"], default=["top"])
+    render.add_argument("--pixels", type=int, default=1024)
     sub.add_parser("bench", help="throughput benchmark (see warpdem-bench --help)", add_help=False)
     return p
 
@@ -52,6 +57,8 @@ def main(argv=None) -> int:
     try:
         if args.command == "check":
             return _check(args)
+        if args.command == "render":
+            return _render(args)
         if args.command == "analyze":
             from .analysis.run import analyze_run
 
@@ -94,6 +101,33 @@ def _run(args, parser):
         run = Run(config, out, device=args.device, quiet=args.quiet)
     folder = run.execute()
     print(f"run finished: {folder}/trajectory.h5")
+    return 0
+
+
+def _render(args):
+    import h5py
+    import numpy as np
+
+    from .render import FrameRenderer
+
+    run_dir = Path(args.run_dir)
+    out = run_dir / "renders"
+    out.mkdir(exist_ok=True)
+    with h5py.File(run_dir / "trajectory.h5", "r") as f:
+        group = f["particles/all"]
+        kind = group["frame_kind/value"][()]
+        frames = {"landing": np.flatnonzero(kind == 1), "phase": np.flatnonzero(kind == 0),
+                  "all": np.arange(len(kind)), "last": np.arange(len(kind))[-1:]}[args.frames]
+        d = group["diameter"][()]
+        edges = group["box/edges"][()]
+        renderer = FrameRenderer(pixels=args.pixels)
+        for k in frames:
+            x = group["position/value"][k].astype(np.float64)
+            for view in args.view:
+                path = out / f"frame_{k:05d}_{view}.png"
+                renderer.render(x, d, edges, view=view, path=path)
+                print(path)
+        renderer.close()
     return 0
 
 

@@ -56,13 +56,19 @@ def height_field(positions, diameters, lengths, resolution, *, periodic=(False, 
     return HeightField(z=z, spacing=(dx, dy), lengths=(Lx, Ly), periodic=tuple(bool(p) for p in periodic))
 
 
-def height_field_from_image(image, lengths, *, z_range=(0.0, 1.0), periodic=(False, False)) -> HeightField:
-    """A top-view image (grey level as height, row 0 at y = 0) as a height field.
+def height_field_from_image(image, lengths, *, z_range=(0.0, 1.0), periodic=(False, False),
+                            origin="lower") -> HeightField:
+    """A top-view image (grey level as height) as a height field.
+
+    ``origin``: "lower" if row 0 is y = 0, "upper" if row 0 is the top of the picture (renders,
+    photographs).
 
     ``image``: (ny, nx) or (ny, nx, 3|4) array; grey levels in [0, 1] (or 0-255) map linearly to
     ``z_range`` [m]. The same analysis then applies to renders and to photographs.
     """
     img = np.asarray(image, float)
+    if origin == "upper":
+        img = img[::-1]
     if img.ndim == 3:
         img = img[..., :3].mean(axis=2)
     if img.max() > 1.0:
