@@ -133,6 +133,7 @@ def test_perfect_lattices_give_textbook_metrics(kind, degree, angle, sides, p, n
     assert np.median(m.edges_per_cell) == sides and np.mean(m.edges_per_cell == sides) > 0.9
     assert m.complete_cells > 20 and m.total_angles > 20 * degree
     assert m.p_max == p and np.median(m.vertex_degree) == p
+    assert np.median(m.coordination) == degree and np.mean(m.coordination == degree) > 0.9
 
 
 def test_nodes_found_on_a_square_pattern():

@@ -156,3 +156,13 @@ def test_analyze_writes_one_row_per_landing_with_units(finished_run):
     assert summary["count"] == landings and sum(summary["labels"].values()) == landings
     # 3 cycles of 4 phase frames (+ t = 0): every phase has >= 3 cycles for the temporal response
     assert len(summary["temporal_response_by_phase"]) == 4
+
+
+def test_report_is_self_contained_html_with_plots_and_renders(finished_run):
+    assert main(["report", str(finished_run), "--pixels", "200"]) == 0
+    page = (finished_run / "report" / "report.html").read_text()
+    assert page.count('src="data:image/png;base64,') >= 4  # top, side, height, wavelength
+    assert "landings analysed" in page and "http" not in page.split("<body>")[1]
+    md = (finished_run / "report" / "report.md").read_text()
+    for name in ("top.png", "side.png", "height.png"):
+        assert f"]({name})" in md and (finished_run / "report" / name).stat().st_size > 1000

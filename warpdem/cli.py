@@ -1,4 +1,5 @@
-"""Command line: ``warpdem run CONFIG``, ``run --resume DIR``, ``check CONFIG``, ``analyze RUN_DIR``, ``bench``.
+"""Command line: ``warpdem run CONFIG``, ``run --resume DIR``, ``check CONFIG``, ``analyze RUN_DIR``,
+``render RUN_DIR``, ``report RUN_DIR``, ``bench``.
 
 Exit status: 0 success, 1 simulation or checkpoint error, 2 usage or configuration error.
 Errors are one line on stderr; ``--debug`` shows the traceback.
@@ -38,6 +39,9 @@ def _parser():
     render.add_argument("--frames", choices=["landing", "phase", "all", "last"], default="last")
     render.add_argument("--view", nargs="+", choices=["top", "side", "3d"], default=["top"])
     render.add_argument("--pixels", type=int, default=1024)
+    report = sub.add_parser("report", help="self-contained HTML + Markdown report of a run folder")
+    report.add_argument("run_dir")
+    report.add_argument("--pixels", type=int, default=600)
     sub.add_parser("bench", help="throughput benchmark (see warpdem-bench --help)", add_help=False)
     return p
 
@@ -59,6 +63,11 @@ def main(argv=None) -> int:
             return _check(args)
         if args.command == "render":
             return _render(args)
+        if args.command == "report":
+            from .report import write_report
+
+            print(f"report written: {write_report(args.run_dir, pixels=args.pixels)}")
+            return 0
         if args.command == "analyze":
             from .analysis.run import analyze_run
 

@@ -34,7 +34,7 @@ import yaml
 from .checkpoint import CheckpointError, load_checkpoint, read_meta, save_checkpoint
 from .config import SimulationConfig, physics_hash, resolved_mapping
 from .errors import ConfigError
-from .h5md import LANDING, PHASE, TrajectoryWriter
+from .h5md import LANDING, PHASE, TrajectoryWriter, _atomic_write_text
 from .simulation import Simulation
 from .stats import UNITS, StatisticsRecorder
 
@@ -134,7 +134,7 @@ class Run:
         if not _resuming:
             if (self.run_dir / "checkpoint.npz").exists():
                 raise CheckpointError(f"{self.run_dir} already holds a run; use --resume {self.run_dir} or another --out")
-            config_path.write_text(yaml.safe_dump(resolved_mapping(config), sort_keys=False))
+            _atomic_write_text(config_path, yaml.safe_dump(resolved_mapping(config), sort_keys=False))
         self._log_handler = logging.FileHandler(self.run_dir / "log.txt")
         self._log_handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
         log.addHandler(self._log_handler)

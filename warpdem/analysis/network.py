@@ -9,6 +9,8 @@ diagonal neighbours of a square lattice do not count). Measured:
   ``edges_per_cell`` counts the edges (longer than the tolerance) of each complete cell;
 - angles: at every node with a complete cell, the angles between angularly consecutive lines (a
   node with k lines has k angles); ``total_angles``, ``mean_angle`` [deg] and their distribution;
+- coordination: the number of lines at each of those nodes, the real-space check beside the
+  spectral Q4/Q6 (4 for square peaks, 6 for the triangular lattice of hexagon peaks);
 - p: the network of cell-boundary vertices, where ridges meet. Voronoi vertices closer than
   ``merge_tolerance`` x the median line length are merged first (four squares meeting at a corner
   give two nearly coincident vertices once noise is added); p of a vertex is the number of
@@ -38,6 +40,7 @@ class NetworkMetrics:
     edges_per_cell: np.ndarray  # (complete_cells,)
     vertex_degree: np.ndarray  # p of each merged boundary vertex inside the box
     p_max: int
+    coordination: np.ndarray  # lines at each node with a complete cell (real-space symmetry check)
 
 
 def find_nodes(field: HeightField, *, min_separation: float, prominence: float = 0.0) -> np.ndarray:
@@ -93,6 +96,7 @@ def network_metrics(nodes, lengths, *, edge_tolerance=0.2, merge_tolerance=0.2, 
         neighbours[a].append(b)
         neighbours[b].append(a)
     angles = []
+    coordination = np.array([len(neighbours[i]) for i in np.flatnonzero(complete)], dtype=int)
     for i in np.flatnonzero(complete):
         if len(neighbours[i]) < 2:
             continue
@@ -137,6 +141,7 @@ def network_metrics(nodes, lengths, *, edge_tolerance=0.2, merge_tolerance=0.2, 
         mean_angle=float(angles.mean()) if len(angles) else float("nan"), angles=angles,
         complete_cells=int(len(edges_per_cell)), edges_per_cell=edges_per_cell,
         vertex_degree=vertex_degree, p_max=int(vertex_degree.max()) if len(vertex_degree) else 0,
+        coordination=coordination,
     )
 
 

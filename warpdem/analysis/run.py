@@ -34,7 +34,8 @@ COLUMNS = [
     ("step", "1"), ("time", "s"), ("cycle", "1"), ("wavelength", "m"), ("wavelength_quantised", "m"),
     ("wavelength_uncertainty", "m"), ("vertical_extension", "m"), ("peak_to_valley", "m"), ("q2", "1"),
     ("q4", "1"), ("q6", "1"), ("label", "-"), ("nodes", "1"), ("total_angles", "1"), ("mean_angle", "deg"),
-    ("complete_cells", "1"), ("mean_edges_per_cell", "1"), ("p_max", "1"), ("lacey_index", "1"),
+    ("complete_cells", "1"), ("mean_edges_per_cell", "1"), ("p_max", "1"), ("node_coordination", "1"),
+    ("lacey_index", "1"),
 ]
 
 
@@ -79,10 +80,11 @@ def analyze_frame(position, info, resolution):
         row.update(nodes=len(nodes), total_angles=net.total_angles, mean_angle=net.mean_angle,
                    complete_cells=net.complete_cells,
                    mean_edges_per_cell=float(net.edges_per_cell.mean()) if net.complete_cells else float("nan"),
-                   p_max=net.p_max)
+                   p_max=net.p_max,
+                   node_coordination=float(np.median(net.coordination)) if len(net.coordination) else float("nan"))
     else:
         row.update(nodes=len(nodes), total_angles=0, mean_angle=float("nan"), complete_cells=0,
-                   mean_edges_per_cell=float("nan"), p_max=0)
+                   mean_edges_per_cell=float("nan"), p_max=0, node_coordination=float("nan"))
     seg = None
     if s.max() > 0:
         seg = segregation_profile(position, d, s, bins=20)
