@@ -274,10 +274,11 @@ class Simulation:
         if graph is not None:
             return graph
         try:
-            with wp.ScopedCapture(device=self.device, force_module_load=False) as capture:
+            # modules are loaded before capturing (Warp's default), none compiles inside the capture
+            with wp.ScopedCapture(device=self.device) as capture:
                 self._launch_step(drive, damping_rate, stats)
             wp.capture_launch(capture.graph)  # instantiate (and run) once: this is where it can fail
-        except RuntimeError as exc:
+        except Exception as exc:  # noqa: BLE001 - any capture failure falls back to plain launches
             log.warning("CUDA graph capture failed (%s); falling back to kernel-by-kernel launches", exc)
             self._use_graph = False
             # the failed launch ran nothing; the capture itself launched nothing either
