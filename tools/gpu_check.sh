@@ -7,7 +7,9 @@ OUT=${OUT:-/tmp/out}; mkdir -p "$OUT"
 if [ -d .gpuhost/py ]; then python3 -m pip install -q --no-index --no-deps .gpuhost/py/*.whl >/dev/null 2>&1; fi
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv | tee "$OUT/gpu.txt"
 if [ "${RUN_TESTS:-1}" = 1 ]; then
-  python3 -m pytest -q -p no:cacheprovider ${TESTS:-tests} -k "cuda" 2>&1 | tail -25 | tee "$OUT/pytest_cuda.txt"
+  # the device-parametrised tests; the host lacks hypothesis and pyvista, so other files may not collect
+  python3 -m pytest -q -p no:cacheprovider --continue-on-collection-errors \
+    ${TESTS:-tests/test_restitution.py tests/test_container.py tests/test_neighbors.py} -k "cuda" 2>&1 | tail -25 | tee "$OUT/pytest_cuda.txt"
 fi
 python3 -m warpdem.bench --device cuda:0 --cases ${CASES:-mono binary} --variants ${VARIANTS:-graph nograph stats} --warmup ${WARMUP:-3000} \
   --steps ${STEPS:-3000} ${BENCH_ARGS:-} --json "$OUT/bench.json" 2>&1 | grep -v "^Module" | tee "$OUT/bench.txt"
