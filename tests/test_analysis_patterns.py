@@ -136,11 +136,19 @@ def test_perfect_lattices_give_textbook_metrics(kind, degree, angle, sides, p, n
     assert np.median(m.coordination) == degree and np.mean(m.coordination == degree) > 0.9
 
 
-def test_nodes_found_on_a_square_pattern():
-    # peaks off the periodic seam: a peak split by the seam is found twice (documented limitation)
-    hf = field([(8, 0), (0, 8)], amplitude=1e-4, shift=(L / 16, L / 16))
+@pytest.mark.parametrize("shift", [0.0, L / 16])
+def test_nodes_found_on_a_square_pattern(shift):
+    # shift 0: every peak row and column sits on the periodic seam and must be merged across it
+    hf = field([(8, 0), (0, 8)], amplitude=1e-4, shift=(shift, shift))
     nodes = find_nodes(hf, min_separation=0.5 * L / 8, prominence=0.5)
     assert len(nodes) == 64  # one peak per period cell
+    # every node within one pixel of the period lattice (seam nodes included): phase of x and y
+    period, pixel = L / 8, L / N
+    for axis in range(2):
+        phase = (nodes[:, axis] / period) % 1.0
+        ref = phase[0]
+        off = np.abs(((phase - ref + 0.5) % 1.0) - 0.5) * period
+        assert off.max() <= pixel, off.max() / pixel
     m = network_metrics(nodes, hf.lengths, margin=0.5 * L / 8)
     assert m.p_max == 4 and m.mean_angle == pytest.approx(90.0, rel=0.02)
 

@@ -46,8 +46,7 @@ class NetworkMetrics:
 def find_nodes(field: HeightField, *, min_separation: float, prominence: float = 0.0) -> np.ndarray:
     """Local maxima [m] of the height field at least ``min_separation`` [m] apart, higher than
     the field's mean by ``prominence`` x its standard deviation; tied neighbouring maxima are
-    one node at their centroid. Limitation: a peak that straddles a periodic seam is found on
-    both sides (not merged across the seam yet)."""
+    one node at their centroid, also across periodic seams."""
     size = max(3, int(round(min_separation / field.spacing[0])) | 1)
     mode = "wrap" if all(field.periodic) else "nearest"
     peaks = (field.z == ndimage.maximum_filter(field.z, size=size, mode=mode))
@@ -55,8 +54,29 @@ def find_nodes(field: HeightField, *, min_separation: float, prominence: float =
     labels, count = ndimage.label(peaks)  # tied neighbouring maxima form one node at their centroid
     if count == 0:
         return np.zeros((0, 2))
-    iy, ix = np.array(ndimage.center_of_mass(peaks, labels, range(1, count + 1))).T
-    return np.column_stack([(ix + 0.5) * field.spacing[0], (iy + 0.5) * field.spacing[1]])
+    ny, nx = peaks.shape
+    parent = np.arange(count + 1)
+    for axis, periodic in ((1, field.periodic[0]), (0, field.periodic[1])):
+        if not periodic:
+            continue
+        first = np.take(labels, 0, axis=axis)
+        last = np.take(labels, -1, axis=axis)
+        for a, b in zip(first, last):  # a peak cut by the seam continues on the other side
+            if a and b:
+                ra, rb = _find(parent, a), _find(parent, b)
+                parent[max(ra, rb)] = min(ra, rb)
+    roots = np.array([_find(parent, k) for k in range(count + 1)])
+    iy, ix = np.nonzero(peaks)
+    node = roots[labels[iy, ix]]
+    out = []
+    for r in np.unique(node):
+        px, py = ix[node == r].astype(float), iy[node == r].astype(float)
+        if field.periodic[0] and px.max() - px.min() > nx / 2:
+            px = np.where(px < nx / 2, px + nx, px)  # unwrap across the seam before averaging
+        if field.periodic[1] and py.max() - py.min() > ny / 2:
+            py = np.where(py < ny / 2, py + ny, py)
+        out.append((((px.mean() + 0.5) % nx) * field.spacing[0], ((py.mean() + 0.5) % ny) * field.spacing[1]))
+    return np.array(out)
 
 
 def network_metrics(nodes, lengths, *, edge_tolerance=0.2, merge_tolerance=0.2, margin=None) -> NetworkMetrics:
