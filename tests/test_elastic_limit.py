@@ -1,7 +1,6 @@
 """e = 1, mu = 0, g = 0: energy is conserved up to the integrator's error (validation.md A)."""
 
 import numpy as np
-import pytest
 
 import warpdem
 

@@ -37,7 +37,7 @@ def main(argv=None):
     samples = int(math.ceil(args.cycles * 16))
     start = time.perf_counter()
     print(f"{'cycle':>6s} {'phase/2pi':>9s} {'s(t) um':>8s} {'COM um':>8s} {'clearance um':>12s} {'floor contacts':>14s}")
-    for k in range(samples):
+    for _ in range(samples):
         sim.step(per_sample)
         state = sim.state()
         z = state["position"][:, 2]
