@@ -90,3 +90,18 @@ def test_reused_renderer_applies_each_frames_colour_range():
         got = second.image[pixel(x, y, second.image)].astype(int)
         assert np.abs(got - colormap_rgb(h, second.clim).astype(int)).max() <= 2
     np.testing.assert_array_equal(first.image, second.image)  # same relative heights, same picture
+
+
+def test_3d_view_shows_every_size_in_its_colour():
+    # spheres spread across the line of sight of the oblique camera (from +x, -y), none hidden
+    across = np.array([0.84, 0.54, 0.0])
+    pos = np.array([0.5 * L, 0.5 * L, 2e-3]) + np.outer([-0.3 * L, 0.0, 0.3 * L], across)
+    d = np.array([2e-3, 4e-3, 1e-3])
+    out = FrameRenderer(pixels=300, lighting=False).render(pos, d, (L, L, 0.01), view="3d")
+    img = out.image.reshape(-1, 3).astype(int)
+    assert out.scalars == "diameter" and out.clim == (d.min(), d.max())
+    drawn = img[np.any(img != 255, axis=1)]
+    assert len(drawn) > 500
+    for size in d:  # each sphere's colormap colour appears (unlit: exact up to 2/255)
+        target = colormap_rgb(size, out.clim).astype(int)
+        assert np.any(np.abs(drawn - target).max(axis=1) <= 2), size
