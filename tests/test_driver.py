@@ -134,6 +134,7 @@ def test_check_prints_derived_quantities(capsys):
     assert main(["check", str(ROOT / "configs" / "paper_mono_g2.9_f20.yaml")]) == 0
     out = capsys.readouterr().out
     assert "107632" in out and "f* = f sqrt(h/g) 0.2137" in out and "amplitude b      1.802 mm" in out
+    assert "contact time pp 3.41e-06 s, wall 3.41e-06 s" in out  # model.md: t_c = 3.4e-6 s for 0.16 mm
 
 
 def test_analyze_writes_one_row_per_landing_with_units(finished_run):
@@ -146,7 +147,7 @@ def test_analyze_writes_one_row_per_landing_with_units(finished_run):
         landings = int(np.count_nonzero(f["particles/all/frame_kind/value"][()] == 1))
     with open(out / "landings.csv") as fh:
         rows = list(csv.reader(fh))
-    assert rows[0][:4] == ["step [1]", "time [s]", "cycle [1]", "wavelength [m]"]
+    assert rows[0][:5] == ["step [1]", "time [s]", "cycle [1]", "phase [1]", "wavelength [m]"]
     assert len(rows) - 1 == landings
     with h5py.File(out / "analysis.h5") as h:
         assert h["landings/wavelength"].attrs["unit"] == "m" and len(h["landings/wavelength"]) == landings

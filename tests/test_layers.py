@@ -52,5 +52,7 @@ def test_periodic_spacing_and_bad_layers():
         stratified_layers((L, L, 0.12), (False, False), [Layer(D1, 1)], delta=0.002, jitter=0.001)
     with pytest.raises(ConfigError, match="lower particles.delta"):
         stratified_layers((L, L, 0.12), (False, False), [Layer(D1, 1)], delta=0.01)
+    with pytest.raises(ConfigError, match="does not fit the box edge"):
+        stratified_layers((1.5e-4, L, 0.12), (False, False), [Layer(D1, 1)])  # box narrower than a sphere
     with pytest.raises(ConfigError, match="above the box height"):
         stratified_layers((L, L, 1e-3), (False, False), [Layer(D1, 7)])

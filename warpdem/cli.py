@@ -143,7 +143,14 @@ def _render(args):
 def _check(args):
     from .config import load_config
     from .layers import particles_from_config
-    from .materials import shortest_contact_duration
+    from .materials import (
+        contact_duration,
+        particle_stiffness,
+        series,
+        shortest_contact_duration,
+        sphere_mass,
+        wall_loading_stiffness,
+    )
     from .neighbors import estimate_capacity
     from .simulation import state_bytes
 
@@ -161,8 +168,12 @@ def _check(args):
     n = len(d)
     mem = state_bytes(n, cap)
     lines = [f"config {args.config}: valid", f"particles        {n}"]
+    pm, wm = config.particle_material, config.wall_material
     for size, count in zip(sizes, counts):
-        lines.append(f"  d = {size * 1e3:.4g} mm   {count}")
+        m = sphere_mass(size, pm.density)
+        t_pp = contact_duration(m / 2, series(particle_stiffness(size, pm), particle_stiffness(size, pm)))
+        t_pw = contact_duration(m, wall_loading_stiffness(size, pm, wm))
+        lines.append(f"  d = {size * 1e3:.4g} mm   {count:8d}   contact time pp {t_pp:.3g} s, wall {t_pw:.3g} s")
     lines += [
         f"layer depth h    {h * 1e3:.4g} mm   (sum N_i d_i)",
         f"N = h/d_max      {h / d.max():.3g}",

@@ -1,7 +1,8 @@
 """``warpdem analyze RUN_DIR``: the analysis of a run folder, written to ``RUN_DIR/analysis/``.
 
-- ``landings.csv`` and ``analysis.h5`` (group ``landings``): one row per landing frame with
-  time [s], cycle, wavelength [m] (and its box-quantised value and uncertainty), vertical
+- ``landings.csv`` and ``analysis.h5`` (group ``landings``): one row per analysed frame (landing
+  frames by default; ``--frames phase`` gives phase-resolved rows) with time [s], cycle, drive
+  phase / 2 pi, wavelength [m] (and its box-quantised value and uncertainty), vertical
   extension and surface peak-to-valley [m], Q2/Q4/Q6, symmetry label, network metrics
   (nodes, total angles, mean angle [deg], complete cells, mean edges per cell, p_max);
 - ``analysis.h5`` group ``segregation`` (runs with several species): per landing frame the
@@ -31,7 +32,7 @@ from .symmetry import symmetry
 from .temporal import temporal_response
 
 COLUMNS = [
-    ("step", "1"), ("time", "s"), ("cycle", "1"), ("wavelength", "m"), ("wavelength_quantised", "m"),
+    ("step", "1"), ("time", "s"), ("cycle", "1"), ("phase", "1"), ("wavelength", "m"), ("wavelength_quantised", "m"),
     ("wavelength_uncertainty", "m"), ("vertical_extension", "m"), ("peak_to_valley", "m"), ("q2", "1"),
     ("q4", "1"), ("q6", "1"), ("label", "-"), ("nodes", "1"), ("total_angles", "1"), ("mean_angle", "deg"),
     ("complete_cells", "1"), ("mean_edges_per_cell", "1"), ("p_max", "1"), ("node_coordination", "1"),
@@ -109,7 +110,8 @@ def analyze_run(run_dir, *, resolution=None, frames="landing") -> Path:
         rows, profiles = [], []
         for k in np.flatnonzero(select):
             row, _, seg = analyze_frame(positions[k].astype(np.float64), info, resolution)
-            row.update(step=int(info["step"][k]), time=float(info["time"][k]), cycle=float(info["time"][k] * frequency))
+            cycle = float(info["time"][k] * frequency)
+            row.update(step=int(info["step"][k]), time=float(info["time"][k]), cycle=cycle, phase=cycle % 1.0)
             rows.append(row)
             profiles.append(seg)
         temporal = _temporal(positions, info, resolution)
@@ -130,7 +132,7 @@ def analyze_run(run_dir, *, resolution=None, frames="landing") -> Path:
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         medians = {name: float(np.nanmedian([r[name] for r in rows])) if rows else None
-                   for name, _ in COLUMNS if name not in ("label", "step", "time", "cycle")}
+                   for name, _ in COLUMNS if name not in ("label", "step", "time", "cycle", "phase")}
     summary = {
         "frames": frames, "count": len(rows), "resolution": resolution,
         "labels": dict(Counter(r["label"] for r in rows)),
