@@ -167,3 +167,19 @@ def test_report_is_self_contained_html_with_plots_and_renders(finished_run):
     md = (finished_run / "report" / "report.md").read_text()
     for name in ("top.png", "side.png", "height.png"):
         assert f"]({name})" in md and (finished_run / "report" / name).stat().st_size > 1000
+
+
+def test_statistics_series_continue_across_resume(tmp_path):
+    cfg = small_config(tmp_path)
+    out = tmp_path / "stats"
+    assert main(["run", str(cfg), "--out", str(out), "--quiet", "--set", "statistics=true",
+                 "--set", "time.cycles=1.0"]) == 0
+    assert main(["run", "--resume", str(out), "--quiet", "--set", "time.cycles=1.5"]) == 0
+    with h5py.File(out / "trajectory.h5") as f:
+        st = f["observables/statistics"]
+        steps = st["energy_residual/step"][()]
+        work = st["cumulative_input_work/value"][()]
+        residual = st["energy_residual/value"][()]
+        assert st["dissipated_power/value"].attrs["unit"] == "W"
+    assert len(steps) == 16 * 1.5 and np.all(np.diff(steps) > 0)  # no sample lost or repeated
+    assert work[-1] > 0 and abs(residual[-1]) < 0.005 * work[-1]

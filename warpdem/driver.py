@@ -187,8 +187,8 @@ class Run:
         run.writer.discard_uncommitted(extra["segments"])
         run.observables = {k: list(v) for k, v in extra["observables"].items()}
         run.detector.load_state_dict(extra["detector"])
-        if run.recorder is not None:
-            run.recorder._rows = extra.get("statistics_rows", [])
+        if run.sim.statistics is not None:
+            run.recorder = StatisticsRecorder(run.sim.statistics, rows=extra.get("statistics_rows", []))
         log.info("resumed %s at step %d (t = %.6g s)", run_dir, run.sim.steps, run.sim.time)
         return run
 
@@ -234,7 +234,7 @@ class Run:
         extra = {"segments": len(self.writer.segments), "observables": self.observables,
                  "detector": self.detector.state_dict()}
         if self.recorder is not None:
-            extra["statistics_rows"] = self.recorder._rows
+            extra["statistics_rows"] = self.recorder.rows
         save_checkpoint(self.sim, self.run_dir / "checkpoint.npz", extra=_jsonable(extra))
 
     # ---------------------------------------------------------------- pieces
@@ -289,7 +289,7 @@ class Run:
         out = {}
         for key, unit in OBSERVABLE_UNITS.items():
             out[key] = (obs["step"], obs["time"], obs[key], unit)
-        if self.recorder is not None and self.recorder._rows:
+        if self.recorder is not None and self.recorder.rows:
             series = self.recorder.series
             for key, values in series.items():
                 if key not in ("step", "time"):

@@ -214,9 +214,14 @@ class StatisticsRecorder:
     ``rec.cycle_peaks(period)`` and ``rec.write(h5_group)``.
     """
 
-    def __init__(self, statistics: Statistics):
+    def __init__(self, statistics: Statistics, rows: list[dict] | None = None):
         self.statistics = statistics
-        self._rows: list[dict] = []
+        self._rows: list[dict] = list(rows or [])
+
+    @property
+    def rows(self) -> list[dict]:
+        """The recorded samples, one dict per call of :meth:`record` (JSON-serialisable)."""
+        return self._rows
 
     def record(self) -> IntervalSample:
         sample = self.statistics.sample()

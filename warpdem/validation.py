@@ -17,7 +17,7 @@ def _indices(mask_or_idx) -> str:
     return f"[{shown}{more}]"
 
 
-def _vectors(name, value, n, default_zero=True):
+def _vectors(name, value, n):
     if value is None:
         return np.zeros((n, 3))
     arr = np.asarray(value, dtype=float)
