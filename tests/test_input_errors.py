@@ -67,3 +67,43 @@ def test_periodic_box_too_narrow():
 def test_config_errors(mapping, pattern):
     with pytest.raises(warpdem.ConfigError, match=pattern):
         warpdem.SimulationConfig.from_mapping(mapping)
+
+
+def test_rejections_name_units():
+    with pytest.raises(warpdem.ConfigError, match=r"'vibration.frequency' = -1.0 is out of range: must be >= 0.0 \[Hz\]"):
+        warpdem.SimulationConfig.from_mapping({"vibration": {"frequency": -1.0}})
+    with pytest.raises(warpdem.ConfigError, match=r"'materials.particle.density' must be a finite number \[kg/m\^3\]"):
+        warpdem.SimulationConfig.from_mapping({"materials": {"particle": {"density": "heavy"}}})
+
+
+@pytest.mark.parametrize("particles, pattern", [
+    ({"layer": []}, r"unknown key 'particles.layer'; did you mean 'particles.layers'"),
+    ({"layers": [{"diameter": "big", "count": 1}]}, r"particles.layers\[0\].diameter \[m\]' must be a finite number"),
+    ({"layers": [{"diameter": 1e-4, "count": 0}]}, r"count' = 0: must be >= 1"),
+    ({"layers": [{"diameter": 1e-4}]}, "keys diameter"),
+    ({"layers": [{"diameter": 1e-4, "count": 1}], "file": "x.npz"}, "exactly one of"),
+])
+def test_particles_section_rejections(particles, pattern):
+    with pytest.raises(warpdem.ConfigError, match=pattern):
+        warpdem.SimulationConfig.from_mapping({"particles": particles})
+
+
+def test_explicit_particle_file(tmp_path):
+    from warpdem.config import load_config
+
+    pos = np.array([[2 * D, 2 * D, 0.5 * D], [4 * D, 2 * D, 0.5 * D], [2 * D, 4 * D, 2 * D]])
+    np.savez(tmp_path / "p.npz", positions=pos, diameters=np.full(3, D), species=np.array([0, 1, 0]),
+             velocities=np.array([[0, 0, 0], [0, 0, 0], [0, 0, -0.01]]))
+    (tmp_path / "c.yaml").write_text(
+        "container: {size: [0.001, 0.001, 0.002]}\nparticles: {file: p.npz}\ntime: {duration: 1.0e-5}\n")
+    cfg = load_config(tmp_path / "c.yaml")  # the relative path is resolved next to the config
+    sim = warpdem.Simulation(cfg, device="cpu")
+    s = sim.state()
+    np.testing.assert_array_equal(s["position"], pos)
+    assert list(s["species"]) == [0, 1, 0] and s["velocity"][2, 2] == -0.01
+    np.savez(tmp_path / "p.npz", positions=np.array([pos[0], pos[0] + [0.5 * D, 0, 0]]), diameters=np.full(2, D))
+    with pytest.raises(warpdem.ParticleInputError, match="particles 0 and 1 overlap"):
+        warpdem.Simulation(cfg, device="cpu")
+    np.savez(tmp_path / "p.npz", positions=pos)
+    with pytest.raises(warpdem.ConfigError, match=r"lacks the array\(s\) \['diameters'\]"):
+        warpdem.Simulation(cfg, device="cpu")

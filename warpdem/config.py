@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 from .container import Box, Vibration
 from .errors import ConfigError
+from .layers import validate_particles_section
 from .materials import (
     BRONZE,
     NORMAL_MODELS,
@@ -86,7 +87,7 @@ class SimulationConfig:
     neighbors: NeighborConfig = field(default_factory=NeighborConfig)
     guard: GuardConfig = field(default_factory=GuardConfig)
     output: OutputConfig = field(default_factory=OutputConfig)
-    particles: Mapping | None = None  # particle generator section (warpdem.layers)
+    particles: Mapping | None = None  # validated particles section (warpdem.layers)
     name: str = "run"
     device: str | None = None  # None: Warp's default device
     seed: int = 0
@@ -122,7 +123,7 @@ class SimulationConfig:
             neighbors=_dataclass(NeighborConfig, mapping.get("neighbors"), NeighborConfig(), "neighbors"),
             guard=_dataclass(GuardConfig, mapping.get("guard"), GuardConfig(), "guard"),
             output=_dataclass(OutputConfig, mapping.get("output"), OutputConfig(), "output"),
-            particles=mapping.get("particles"),
+            particles=validate_particles_section(mapping.get("particles")),
             name=_string(mapping.get("name", "run"), "name"),
             device=None if mapping.get("device") is None else _string(mapping["device"], "device"),
             seed=_integer(mapping.get("seed", 0), "seed", minimum=0),
@@ -180,14 +181,31 @@ def _section(mapping, name, allowed):
     return value
 
 
+#: Units named in error messages, by the last component of a key path.
+KEY_UNITS = {
+    "size": "m", "amplitude": "m", "frequency": "Hz", "phase": "rad", "ramp_cycles": "cycles", "gamma": "-",
+    "gravity": "m/s^2", "density": "kg/m^3", "youngs_modulus": "Pa", "poisson_ratio": "-", "restitution": "-",
+    "static_friction": "-", "dynamic_friction": "-", "tangential_stiffness_ratio": "-", "dt": "s",
+    "dt_fraction": "of the contact time", "duration": "s", "cycles": "drive periods", "settle_time": "s",
+    "settle_damping": "1/s", "skin": "m", "speed_limit": "m/s", "penetration_limit": "radii",
+    "checkpoint_every_cycles": "cycles",
+}
+
+
+def _unit(path):
+    key = path.split(".")[-1].split("[")[0]
+    return f" [{KEY_UNITS[key]}]" if key in KEY_UNITS else ""
+
+
 def _number(value, path, *, minimum=None, maximum=None, open_minimum=False):
+    unit = _unit(path)
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ConfigError(f"'{path}' must be a finite number, got {value!r}")
+        raise ConfigError(f"'{path}' must be a finite number{unit}, got {value!r}")
     if minimum is not None and (value < minimum or (open_minimum and value == minimum)):
         bound = ">" if open_minimum else ">="
-        raise ConfigError(f"'{path}' = {value!r} is out of range: must be {bound} {minimum}")
+        raise ConfigError(f"'{path}' = {value!r} is out of range: must be {bound} {minimum}{unit}")
     if maximum is not None and value > maximum:
-        raise ConfigError(f"'{path}' = {value!r} is out of range: must be <= {maximum}")
+        raise ConfigError(f"'{path}' = {value!r} is out of range: must be <= {maximum}{unit}")
     return float(value)
 
 
@@ -392,6 +410,12 @@ def load_mapping(path, overrides=()) -> dict:
         raise ConfigError(f"{path}: the top level must be a mapping of sections, got {type(mapping).__name__}")
     for assignment in overrides:
         apply_override(mapping, assignment)
+    particles = mapping.get("particles")
+    if isinstance(particles, dict) and isinstance(particles.get("file"), str):
+        import os
+
+        # a relative particle file is relative to the config file; store it absolute
+        particles["file"] = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(path)), particles["file"]))
     return mapping
 
 

@@ -80,29 +80,95 @@ def stratified_layers(lengths, periodic, layers: Sequence[Layer], *, delta=0.002
     return x, d, np.concatenate(species)
 
 
-def layers_from_mapping(items) -> list[Layer]:
-    if not isinstance(items, Sequence) or not items:
-        raise ConfigError("particles.layers must be a non-empty list of {diameter, count, species}")
-    out = []
+PARTICLE_KEYS = ("layers", "file", "delta", "jitter", "seed")
+FILE_ARRAYS = ("positions", "diameters", "velocities", "angular_velocities", "species")
+
+
+def _real(value, path, minimum=None, open_minimum=False):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+        raise ConfigError(f"'{path}' must be a finite number, got {value!r}")
+    if minimum is not None and (value < minimum or (open_minimum and value == minimum)):
+        raise ConfigError(f"'{path}' = {value!r} is out of range: must be {'>' if open_minimum else '>='} {minimum}")
+    return float(value)
+
+
+def _count(value, path):
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise ConfigError(f"'{path}' must be a non-negative integer, got {value!r}")
+    return value
+
+
+def validate_particles_section(section) -> dict | None:
+    """Check a ``particles`` section and return it normalised; raises ConfigError.
+
+    Either ``layers`` (list, bottom to top, of {diameter [m], count (lattice layers), species})
+    with optional ``delta``, ``jitter`` and ``seed``, or ``file``: a .npz with arrays
+    positions [m] (N, 3), diameters [m] (N,) and optionally velocities [m/s], angular_velocities
+    [rad/s] and species (container frame).
+    """
+    if section is None:
+        return None
+    if not isinstance(section, Mapping):
+        raise ConfigError(f"'particles' must be a mapping, got {type(section).__name__}")
+    import difflib
+
+    for key in section:
+        if key not in PARTICLE_KEYS:
+            close = difflib.get_close_matches(str(key), PARTICLE_KEYS, n=1)
+            hint = f"; did you mean 'particles.{close[0]}'?" if close else ""
+            raise ConfigError(f"unknown key 'particles.{key}'{hint} (allowed: {', '.join(PARTICLE_KEYS)})")
+    if ("layers" in section) == ("file" in section):
+        raise ConfigError("'particles' needs exactly one of 'layers' (lattice layers) or 'file' (a .npz)")
+    if "file" in section:
+        if not isinstance(section["file"], str) or not section["file"]:
+            raise ConfigError(f"'particles.file' must be a path to a .npz file, got {section['file']!r}")
+        return {"file": section["file"]}
+    items = section["layers"]
+    if not isinstance(items, Sequence) or isinstance(items, str) or not items:
+        raise ConfigError("'particles.layers' must be a non-empty list of {diameter [m], count, species}")
+    layers = []
     for k, item in enumerate(items):
-        if not isinstance(item, Mapping) or set(item) - {"diameter", "count", "species"}:
-            raise ConfigError(f"particles.layers[{k}] must have keys diameter [m], count, species")
-        out.append(Layer(float(item["diameter"]), int(item["count"]), int(item.get("species", k))))
-    return out
+        path = f"particles.layers[{k}]"
+        if not isinstance(item, Mapping) or set(item) - {"diameter", "count", "species"} or \
+                not {"diameter", "count"} <= set(item):
+            raise ConfigError(f"'{path}' must be a mapping with keys diameter [m], count and optional species")
+        count = _count(item["count"], f"{path}.count")
+        if count < 1:
+            raise ConfigError(f"'{path}.count' = {count}: must be >= 1 lattice layer")
+        layers.append({"diameter": _real(item["diameter"], f"{path}.diameter [m]", 0.0, open_minimum=True),
+                       "count": count, "species": _count(item.get("species", k), f"{path}.species")})
+    return {"layers": layers, "delta": _real(section.get("delta", 0.002), "particles.delta", 0.0),
+            "jitter": _real(section.get("jitter", 0.0), "particles.jitter", 0.0),
+            "seed": _count(section.get("seed", 0), "particles.seed")}
+
+
+def load_particle_file(path) -> dict:
+    """Arrays of an explicit particle file (.npz, see :func:`validate_particles_section`)."""
+    try:
+        with np.load(path) as data:
+            arrays = {k: np.asarray(data[k]) for k in FILE_ARRAYS if k in data}
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"'particles.file': cannot read {path}: {exc}") from None
+    missing = [k for k in ("positions", "diameters") if k not in arrays]
+    if missing:
+        raise ConfigError(f"'particles.file' {path} lacks the array(s) {missing} (positions [m] (N, 3), diameters [m])")
+    return arrays
 
 
 def particles_from_config(config):
-    """Particle arrays for Simulation(config) from its ``particles`` section."""
+    """Particle arrays for Simulation(config) from its (validated) ``particles`` section."""
     section = config.particles
     if not section:
         raise ConfigError("the config has no 'particles' section; use Simulation.from_particles for explicit sets")
-    unknown = set(section) - {"layers", "delta", "jitter", "seed"}
-    if unknown:
-        raise ConfigError(f"unknown key(s) {sorted(unknown)} in 'particles' (allowed: layers, delta, jitter, seed)")
-    x, d, s = stratified_layers(
-        config.box.lengths, config.box.periodic, layers_from_mapping(section.get("layers")),
-        delta=float(section.get("delta", 0.002)), jitter=float(section.get("jitter", 0.0)),
-        seed=int(section.get("seed", 0)),
-    )
+    if "file" in section:
+        from .validation import validate_particles
+
+        a = load_particle_file(section["file"])
+        return validate_particles(config, positions=a["positions"], diameters=a["diameters"],
+                                  velocities=a.get("velocities"), angular_velocities=a.get("angular_velocities"),
+                                  species=a.get("species"))
+    layers = [Layer(item["diameter"], item["count"], item["species"]) for item in section["layers"]]
+    x, d, s = stratified_layers(config.box.lengths, config.box.periodic, layers, delta=section["delta"],
+                                jitter=section["jitter"], seed=section["seed"])
     zeros = np.zeros_like(x)
     return {"positions": x, "diameters": d, "velocities": zeros, "angular_velocities": zeros.copy(), "species": s}
