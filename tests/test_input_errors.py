@@ -78,7 +78,7 @@ def test_rejections_name_units():
 
 @pytest.mark.parametrize("particles, pattern", [
     ({"layer": []}, r"unknown key 'particles.layer'; did you mean 'particles.layers'"),
-    ({"layers": [{"diameter": "big", "count": 1}]}, r"particles.layers\[0\].diameter \[m\]' must be a finite number"),
+    ({"layers": [{"diameter": "big", "count": 1}]}, r"'particles.layers\[0\].diameter' must be a finite number \[m\]"),
     ({"layers": [{"diameter": 1e-4, "count": 0}]}, r"count' = 0: must be >= 1"),
     ({"layers": [{"diameter": 1e-4}]}, "keys diameter"),
     ({"layers": [{"diameter": 1e-4, "count": 1}], "file": "x.npz"}, "exactly one of"),

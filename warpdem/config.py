@@ -17,12 +17,11 @@ the closest valid key suggested. SI units everywhere. Sections and keys::
 from __future__ import annotations
 
 import dataclasses
-import difflib
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from .container import Box, Vibration
+from .checks import boolean, integer, number, reject_unknown, string
 from .errors import ConfigError
 from .layers import validate_particles_section
 from .materials import (
@@ -101,8 +100,8 @@ class SimulationConfig:
         if not isinstance(mapping, Mapping):
             raise ConfigError(f"a config must be a mapping of sections, got {type(mapping).__name__}")
         mapping = dict(mapping)
-        _reject_unknown(mapping, _TOP_KEYS, "")
-        gravity = _number(mapping.get("gravity", 9.81), "gravity", minimum=0.0)
+        reject_unknown(mapping, _TOP_KEYS, "")
+        gravity = number(mapping.get("gravity", 9.81), "gravity", minimum=0.0)
         box = _box(mapping.get("container", {}))
         vibration = _vibration(mapping.get("vibration", {}), gravity)
         materials = _section(mapping, "materials", {"particle", "wall"})
@@ -124,10 +123,10 @@ class SimulationConfig:
             guard=_dataclass(GuardConfig, mapping.get("guard"), GuardConfig(), "guard"),
             output=_dataclass(OutputConfig, mapping.get("output"), OutputConfig(), "output"),
             particles=validate_particles_section(mapping.get("particles")),
-            name=_string(mapping.get("name", "run"), "name"),
-            device=None if mapping.get("device") is None else _string(mapping["device"], "device"),
-            seed=_integer(mapping.get("seed", 0), "seed", minimum=0),
-            statistics=_boolean(mapping.get("statistics", False), "statistics"),
+            name=string(mapping.get("name", "run"), "name"),
+            device=None if mapping.get("device") is None else string(mapping["device"], "device"),
+            seed=integer(mapping.get("seed", 0), "seed", minimum=0),
+            statistics=boolean(mapping.get("statistics", False), "statistics"),
         )
         _check_ranges(config)
         return config
@@ -143,70 +142,12 @@ _TOP_KEYS = {
 }
 
 
-def _string(value, path):
-    if not isinstance(value, str) or not value:
-        raise ConfigError(f"'{path}' must be a non-empty string, got {value!r}")
-    return value
-
-
-def _integer(value, path, minimum=0):
-    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-        raise ConfigError(f"'{path}' must be an integer >= {minimum}, got {value!r}")
-    return value
-
-
-def _boolean(value, path):
-    if not isinstance(value, bool):
-        raise ConfigError(f"'{path}' must be true or false, got {value!r}")
-    return value
-
-
-def _reject_unknown(mapping, allowed, path):
-    for key in mapping:
-        if key not in allowed:
-            close = difflib.get_close_matches(str(key), sorted(allowed), n=1)
-            hint = f"; did you mean '{_join(path, close[0])}'?" if close else ""
-            raise ConfigError(f"unknown key '{_join(path, key)}'{hint} (allowed: {', '.join(sorted(allowed))})")
-
-
-def _join(path, key):
-    return f"{path}.{key}" if path else str(key)
-
-
 def _section(mapping, name, allowed):
     value = mapping.get(name, {}) or {}
     if not isinstance(value, Mapping):
         raise ConfigError(f"'{name}' must be a mapping, got {type(value).__name__}")
-    _reject_unknown(value, allowed, name)
+    reject_unknown(value, allowed, name)
     return value
-
-
-#: Units named in error messages, by the last component of a key path.
-KEY_UNITS = {
-    "size": "m", "amplitude": "m", "frequency": "Hz", "phase": "rad", "ramp_cycles": "cycles", "gamma": "-",
-    "gravity": "m/s^2", "density": "kg/m^3", "youngs_modulus": "Pa", "poisson_ratio": "-", "restitution": "-",
-    "static_friction": "-", "dynamic_friction": "-", "tangential_stiffness_ratio": "-", "dt": "s",
-    "dt_fraction": "of the contact time", "duration": "s", "cycles": "drive periods", "settle_time": "s",
-    "settle_damping": "1/s", "skin": "m", "speed_limit": "m/s", "penetration_limit": "radii",
-    "checkpoint_every_cycles": "cycles",
-}
-
-
-def _unit(path):
-    key = path.split(".")[-1].split("[")[0]
-    return f" [{KEY_UNITS[key]}]" if key in KEY_UNITS else ""
-
-
-def _number(value, path, *, minimum=None, maximum=None, open_minimum=False):
-    unit = _unit(path)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ConfigError(f"'{path}' must be a finite number{unit}, got {value!r}")
-    if minimum is not None and (value < minimum or (open_minimum and value == minimum)):
-        bound = ">" if open_minimum else ">="
-        raise ConfigError(f"'{path}' = {value!r} is out of range: must be {bound} {minimum}{unit}")
-    if maximum is not None and value > maximum:
-        raise ConfigError(f"'{path}' = {value!r} is out of range: must be <= {maximum}{unit}")
-    return float(value)
 
 
 def _dataclass(cls, value, default, path):
@@ -215,7 +156,7 @@ def _dataclass(cls, value, default, path):
     if not isinstance(value, Mapping):
         raise ConfigError(f"'{path}' must be a mapping, got {type(value).__name__}")
     names = {f.name for f in dataclasses.fields(cls)}
-    _reject_unknown(value, names, path)
+    reject_unknown(value, names, path)
     kwargs = {}
     for key, item in value.items():
         current = getattr(default, key)
@@ -223,9 +164,9 @@ def _dataclass(cls, value, default, path):
             if item is None and key in _OPTIONAL_KEYS:
                 kwargs[key] = None
             else:
-                kwargs[key] = _integer(item, f"{path}.{key}", minimum=0 if key in _ZERO_ALLOWED else 1)
+                kwargs[key] = integer(item, f"{path}.{key}", minimum=0 if key in _ZERO_ALLOWED else 1)
         elif isinstance(current, bool):
-            kwargs[key] = _boolean(item, f"{path}.{key}")
+            kwargs[key] = boolean(item, f"{path}.{key}")
         elif isinstance(current, str):
             if not isinstance(item, str):
                 raise ConfigError(f"'{path}.{key}' must be a string, got {item!r}")
@@ -233,7 +174,7 @@ def _dataclass(cls, value, default, path):
         elif item is None and key in _OPTIONAL_KEYS:
             kwargs[key] = None
         else:
-            kwargs[key] = _number(item, f"{path}.{key}", minimum=0.0)
+            kwargs[key] = number(item, f"{path}.{key}", minimum=0.0)
     return dataclasses.replace(default, **kwargs)
 
 
@@ -254,12 +195,12 @@ def _interaction(value, default, path):
 def _box(value):
     if not isinstance(value, Mapping):
         raise ConfigError(f"'container' must be a mapping, got {type(value).__name__}")
-    _reject_unknown(value, {"size", "periodic", "lid"}, "container")
+    reject_unknown(value, {"size", "periodic", "lid"}, "container")
     default = Box()
     size = value.get("size", default.lengths)
     if not isinstance(size, (list, tuple)) or len(size) != 3:
         raise ConfigError(f"'container.size' must be three lengths [m] (x, y, z), got {size!r}")
-    size = tuple(_number(s, f"container.size[{k}]", minimum=0.0, open_minimum=True) for k, s in enumerate(size))
+    size = tuple(number(s, f"container.size[{k}]", minimum=0.0, open_minimum=True) for k, s in enumerate(size))
     periodic = value.get("periodic", default.periodic)
     if not isinstance(periodic, (list, tuple)) or len(periodic) != 2 or not all(isinstance(p, bool) for p in periodic):
         raise ConfigError(f"'container.periodic' must be two booleans (x, y), got {periodic!r}")
@@ -272,14 +213,14 @@ def _box(value):
 def _vibration(value, gravity):
     if not isinstance(value, Mapping):
         raise ConfigError(f"'vibration' must be a mapping, got {type(value).__name__}")
-    _reject_unknown(value, {"gamma", "amplitude", "frequency", "phase", "ramp_cycles"}, "vibration")
+    reject_unknown(value, {"gamma", "amplitude", "frequency", "phase", "ramp_cycles"}, "vibration")
     if "gamma" in value and "amplitude" in value:
         raise ConfigError("'vibration.gamma' and 'vibration.amplitude' are exclusive: give one of them")
-    frequency = _number(value.get("frequency", 0.0), "vibration.frequency", minimum=0.0)
-    phase = _number(value.get("phase", 0.0), "vibration.phase")
-    ramp = _number(value.get("ramp_cycles", 0.0), "vibration.ramp_cycles", minimum=0.0)
+    frequency = number(value.get("frequency", 0.0), "vibration.frequency", minimum=0.0)
+    phase = number(value.get("phase", 0.0), "vibration.phase")
+    ramp = number(value.get("ramp_cycles", 0.0), "vibration.ramp_cycles", minimum=0.0)
     if "gamma" in value:
-        gamma = _number(value["gamma"], "vibration.gamma", minimum=0.0)
+        gamma = number(value["gamma"], "vibration.gamma", minimum=0.0)
         if gamma > 0 and frequency <= 0:
             raise ConfigError("'vibration.gamma' > 0 needs 'vibration.frequency' > 0 [Hz]")
         if gamma > 0 and gravity <= 0:
@@ -287,7 +228,7 @@ def _vibration(value, gravity):
         if gamma == 0:
             return Vibration(0.0, frequency, phase, ramp)
         return Vibration.from_gamma(gamma, frequency, gravity=gravity, phase=phase, ramp_cycles=ramp)
-    amplitude = _number(value.get("amplitude", 0.0), "vibration.amplitude", minimum=0.0)
+    amplitude = number(value.get("amplitude", 0.0), "vibration.amplitude", minimum=0.0)
     if amplitude > 0 and frequency <= 0:
         raise ConfigError("'vibration.amplitude' > 0 needs 'vibration.frequency' > 0 [Hz]")
     return Vibration(amplitude, frequency, phase, ramp)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import integer, number, reject_unknown
 from .errors import ConfigError
 
 
@@ -84,20 +85,6 @@ PARTICLE_KEYS = ("layers", "file", "delta", "jitter", "seed")
 FILE_ARRAYS = ("positions", "diameters", "velocities", "angular_velocities", "species")
 
 
-def _real(value, path, minimum=None, open_minimum=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
-        raise ConfigError(f"'{path}' must be a finite number, got {value!r}")
-    if minimum is not None and (value < minimum or (open_minimum and value == minimum)):
-        raise ConfigError(f"'{path}' = {value!r} is out of range: must be {'>' if open_minimum else '>='} {minimum}")
-    return float(value)
-
-
-def _count(value, path):
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise ConfigError(f"'{path}' must be a non-negative integer, got {value!r}")
-    return value
-
-
 def validate_particles_section(section) -> dict | None:
     """Check a ``particles`` section and return it normalised; raises ConfigError.
 
@@ -110,13 +97,7 @@ def validate_particles_section(section) -> dict | None:
         return None
     if not isinstance(section, Mapping):
         raise ConfigError(f"'particles' must be a mapping, got {type(section).__name__}")
-    import difflib
-
-    for key in section:
-        if key not in PARTICLE_KEYS:
-            close = difflib.get_close_matches(str(key), PARTICLE_KEYS, n=1)
-            hint = f"; did you mean 'particles.{close[0]}'?" if close else ""
-            raise ConfigError(f"unknown key 'particles.{key}'{hint} (allowed: {', '.join(PARTICLE_KEYS)})")
+    reject_unknown(section, set(PARTICLE_KEYS), "particles")
     if ("layers" in section) == ("file" in section):
         raise ConfigError("'particles' needs exactly one of 'layers' (lattice layers) or 'file' (a .npz)")
     if "file" in section:
@@ -132,14 +113,14 @@ def validate_particles_section(section) -> dict | None:
         if not isinstance(item, Mapping) or set(item) - {"diameter", "count", "species"} or \
                 not {"diameter", "count"} <= set(item):
             raise ConfigError(f"'{path}' must be a mapping with keys diameter [m], count and optional species")
-        count = _count(item["count"], f"{path}.count")
+        count = integer(item["count"], f"{path}.count")
         if count < 1:
             raise ConfigError(f"'{path}.count' = {count}: must be >= 1 lattice layer")
-        layers.append({"diameter": _real(item["diameter"], f"{path}.diameter [m]", 0.0, open_minimum=True),
-                       "count": count, "species": _count(item.get("species", k), f"{path}.species")})
-    return {"layers": layers, "delta": _real(section.get("delta", 0.002), "particles.delta", 0.0),
-            "jitter": _real(section.get("jitter", 0.0), "particles.jitter", 0.0),
-            "seed": _count(section.get("seed", 0), "particles.seed")}
+        layers.append({"diameter": number(item["diameter"], f"{path}.diameter", minimum=0.0, open_minimum=True),
+                       "count": count, "species": integer(item.get("species", k), f"{path}.species")})
+    return {"layers": layers, "delta": number(section.get("delta", 0.002), "particles.delta", minimum=0.0),
+            "jitter": number(section.get("jitter", 0.0), "particles.jitter", minimum=0.0),
+            "seed": integer(section.get("seed", 0), "particles.seed")}
 
 
 def load_particle_file(path) -> dict:
