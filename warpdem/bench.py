@@ -15,7 +15,6 @@ import itertools
 import json
 import time
 
-import numpy as np
 import warp as wp
 
 from .simulation import Simulation
@@ -34,15 +33,6 @@ def build(case: str, edge: float, device, gamma=4.0, frequency=40.0, use_graph=T
         "particles": {"layers": CASES[case], "delta": 0.002, "jitter": 0.0005, "seed": 1},
     }
     return Simulation(config, device=device, use_graph=use_graph, statistics=statistics)
-
-
-def active_contacts(sim) -> int:
-    """Particle-particle contacts with positive overlap (host copy)."""
-    table = sim.neighbors.table
-    count = table.count.numpy()
-    overlap = table.overlap.numpy()[: sim.n * table.capacity].reshape(sim.n, table.capacity)
-    listed = np.arange(table.capacity)[None, :] < count[:, None]
-    return int(np.count_nonzero((overlap > 0) & listed))
 
 
 def _device_bytes(device):
@@ -64,7 +54,7 @@ def measure(case, edge, device, warmup, steps, variant="graph"):
     sim.step(steps)
     wp.synchronize_device(sim.device)
     elapsed = time.perf_counter() - t0
-    contacts = active_contacts(sim)
+    contacts = int(sim.open_contacts()[1].sum())  # open pair contacts, counted on the device
     after = _device_bytes(sim.device)
     measured = (after - before) / sim.n if before is not None else None
     return {

@@ -141,6 +141,8 @@ def _render(args):
 
 
 def _check(args):
+    import numpy as np
+
     from .config import load_config
     from .layers import particles_from_config
     from .materials import (
@@ -159,8 +161,13 @@ def _check(args):
     d = p["diameters"]
     vib = config.vibration
     g = config.gravity
-    sizes, counts = _unique(d)
-    h = sum(size * layer["count"] for size, layer in _layer_sizes(config))
+    sizes, counts = np.unique(d, return_counts=True)
+    layers = config.particles.get("layers")
+    # layer depth h = sum N_i d_i is defined for lattice layers; for a particle file, the
+    # height of a dense packing of the same volume (random close packing, 0.64) on the floor
+    area = config.box.lengths[0] * config.box.lengths[1]
+    h = sum(item["diameter"] * item["count"] for item in layers) if layers else \
+        float(np.sum(np.pi / 6 * d**3)) / (0.64 * area)
     t_c = shortest_contact_duration(d, config.particle_material, config.wall_material)
     dt = config.time.dt or config.time.dt_fraction * t_c
     skin = config.neighbors.skin or 0.2 * d.min()
@@ -175,7 +182,7 @@ def _check(args):
         t_pw = contact_duration(m, wall_loading_stiffness(size, pm, wm))
         lines.append(f"  d = {size * 1e3:.4g} mm   {count:8d}   contact time pp {t_pp:.3g} s, wall {t_pw:.3g} s")
     lines += [
-        f"layer depth h    {h * 1e3:.4g} mm   (sum N_i d_i)",
+        f"layer depth h    {h * 1e3:.4g} mm   " + ("(sum N_i d_i)" if layers else "(volume / (0.64 area))"),
         f"N = h/d_max      {h / d.max():.3g}",
         f"amplitude b      {vib.amplitude * 1e3:.4g} mm",
         f"Gamma            {vib.gamma(g) if g > 0 else float('nan'):.4g}",
@@ -190,18 +197,6 @@ def _check(args):
     ]
     print("\n".join(lines))
     return 0
-
-
-def _unique(d):
-    import numpy as np
-
-    sizes, counts = np.unique(d, return_counts=True)
-    return sizes, counts
-
-
-def _layer_sizes(config):
-    for layer in config.particles.get("layers", []):
-        yield float(layer["diameter"]), layer
 
 
 if __name__ == "__main__":

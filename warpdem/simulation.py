@@ -93,7 +93,6 @@ class Simulation:
         self._valid = True
         self._step = 0
         self._open_buffers = None
-        self._graph_ran_once = False
         self._floor_count = None
         self._setup(**_particles)
         self._no_stats = disabled_stats(self.device)
@@ -253,26 +252,25 @@ class Simulation:
         if not self._valid:
             raise SimulationError("this simulation stopped on an error earlier; its state is invalid")
         interval = self.config.guard.check_interval
-        graph = self._graph_for(key, drive, damping_rate, stats) if self._use_graph else None
+        graph, ran = self._graph_for(key, drive, damping_rate, stats) if self._use_graph and steps else (None, 0)
         done = 0
         while done < steps:
             chunk = min(interval, steps - done)
-            for _ in range(chunk):
-                if graph is not None and self._graph_ran_once:
-                    self._graph_ran_once = False  # the instantiating launch already made this step
-                elif graph is not None:
+            for _ in range(chunk - ran):
+                if graph is not None:
                     wp.capture_launch(graph)
                 else:
                     self._launch_step(drive, damping_rate, stats)
+            ran = 0
             done += chunk
             self._step += chunk
             self._check_errors()
 
     def _graph_for(self, key, drive, damping_rate, stats):
-        """The captured step for this mode, or None (plain launches) if capture fails on this setup."""
+        """(captured step for this mode or None if capture fails here, steps it already ran: 0 or 1)."""
         graph = self._graphs.get(key)
         if graph is not None:
-            return graph
+            return graph, 0
         try:
             # modules are loaded before capturing (Warp's default), none compiles inside the capture
             with wp.ScopedCapture(device=self.device) as capture:
@@ -282,10 +280,9 @@ class Simulation:
             log.warning("CUDA graph capture failed (%s); falling back to kernel-by-kernel launches", exc)
             self._use_graph = False
             # the failed launch ran nothing; the capture itself launched nothing either
-            return None
+            return None, 0
         self._graphs[key] = capture.graph
-        self._graph_ran_once = True
-        return capture.graph
+        return capture.graph, 1  # instantiating it ran one step
 
     def step(self, n: int = 1):
         """Advance n time steps of the vibrated container."""
