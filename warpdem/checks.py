@@ -5,52 +5,61 @@ from __future__ import annotations
 
 import difflib
 import math
+import reprlib
 
 from .errors import ConfigError
+from .schema import UNITS, lookup, range_text
 
-#: Units named in error messages, by the last component of a key path.
-KEY_UNITS = {
-    "size": "m", "amplitude": "m", "frequency": "Hz", "phase": "rad", "ramp_cycles": "cycles", "gamma": "-",
-    "gravity": "m/s^2", "density": "kg/m^3", "youngs_modulus": "Pa", "poisson_ratio": "-", "restitution": "-",
-    "static_friction": "-", "dynamic_friction": "-", "tangential_stiffness_ratio": "-", "dt": "s",
-    "dt_fraction": "of the contact time", "duration": "s", "cycles": "drive periods", "settle_time": "s",
-    "settle_damping": "1/s", "skin": "m", "speed_limit": "m/s", "penetration_limit": "radii",
-    "checkpoint_every_cycles": "cycles", "diameter": "m", "delta": "-", "jitter": "of d",
-}
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxstring, _REPR.maxother, _REPR.maxlong = 3, 40, 40, 40
+
+
+def show(value) -> str:
+    """A short repr for messages: long strings, huge integers and deep nesting are abbreviated."""
+    return _REPR.repr(value)
 
 
 def unit(path):
-    key = path.split(".")[-1].split("[")[0]
-    return f" [{KEY_UNITS[key]}]" if key in KEY_UNITS else ""
+    key = lookup(path)
+    name = path.split(".")[-1].split("[")[0]
+    text = key.unit if key is not None else UNITS.get(name, "")
+    return f" [{text}]" if text and text != "-" else ""
 
 
 def number(value, path, *, minimum=None, maximum=None, open_minimum=False):
+    """``value`` as a float, checked finite and within [minimum, maximum]; raises ConfigError."""
     suffix = unit(path)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ConfigError(f"'{path}' must be a finite number{suffix}, got {value!r}")
-    if minimum is not None and (value < minimum or (open_minimum and value == minimum)):
-        bound = ">" if open_minimum else ">="
-        raise ConfigError(f"'{path}' = {value!r} is out of range: must be {bound} {minimum}{suffix}")
-    if maximum is not None and value > maximum:
-        raise ConfigError(f"'{path}' = {value!r} is out of range: must be <= {maximum}{suffix}")
-    return float(value)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"'{path}' must be a finite number{suffix}, got {show(value)}")
+    try:
+        as_float = float(value)
+    except OverflowError:  # an integer beyond 1.8e308
+        raise ConfigError(f"'{path}' must be a finite number{suffix}, got an integer of "
+                          f"{len(str(abs(value)))} digits") from None
+    if not math.isfinite(as_float):
+        raise ConfigError(f"'{path}' must be a finite number{suffix}, got {show(value)}")
+    low_ok = minimum is None or as_float > minimum or (as_float == minimum and not open_minimum)
+    if not low_ok or (maximum is not None and as_float > maximum):
+        raise ConfigError(f"'{path}' = {show(value)} is out of range: must be "
+                          f"{range_text(minimum, maximum, open_minimum)}{suffix}")
+    return as_float
 
 
 def string(value, path):
     if not isinstance(value, str) or not value:
-        raise ConfigError(f"'{path}' must be a non-empty string, got {value!r}")
+        raise ConfigError(f"'{path}' must be a non-empty string, got {show(value)}")
     return value
 
 
-def integer(value, path, minimum=0):
-    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-        raise ConfigError(f"'{path}' must be an integer >= {minimum}, got {value!r}")
+def integer(value, path, minimum=0, maximum=2**31 - 1):
+    if isinstance(value, bool) or not isinstance(value, int) or not minimum <= value <= maximum:
+        raise ConfigError(f"'{path}' must be an integer in [{minimum}, {maximum}], got {show(value)}")
     return value
 
 
 def boolean(value, path):
     if not isinstance(value, bool):
-        raise ConfigError(f"'{path}' must be true or false, got {value!r}")
+        raise ConfigError(f"'{path}' must be true or false, got {show(value)}")
     return value
 
 
@@ -63,6 +72,25 @@ def reject_unknown(mapping, allowed, path):
 
 
 def join(path, key):
-    return f"{path}.{key}" if path else str(key)
+    key = show(key) if not isinstance(key, str) else (key if len(key) <= 40 else key[:37] + "...")
+    return f"{path}.{key}" if path else key
 
 
+
+
+def check_value(path: str, item):
+    """Check one leaf value against its schema entry (:mod:`warpdem.schema`); raises ConfigError."""
+    key = lookup(path)
+    if item is None and key.nullable:
+        return None
+    if key.kind == "float":
+        return number(item, path, minimum=key.minimum, maximum=key.maximum, open_minimum=key.open_minimum)
+    if key.kind == "int":
+        return integer(item, path, minimum=key.minimum, maximum=key.maximum)
+    if key.kind == "bool":
+        return boolean(item, path)
+    if key.kind == "choice":
+        if not isinstance(item, str) or item not in key.choices:
+            raise ConfigError(f"'{path}' = {show(item)}: must be one of {', '.join(key.choices)}")
+        return item
+    return string(item, path)

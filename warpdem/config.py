@@ -18,13 +18,16 @@ the closest valid key suggested. SI units everywhere. Sections and keys::
 from __future__ import annotations
 
 import dataclasses
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+from .checks import check_value, number, reject_unknown, show, string
 from .container import Box, Vibration
-from .checks import boolean, integer, number, reject_unknown, string
 from .errors import ConfigError
 from .layers import validate_particles_section
+from .schema import KEYS, lookup
+from .yaml_loader import parse_yaml, read_yaml_file
 from .materials import (
     BRONZE,
     NORMAL_MODELS,
@@ -57,7 +60,7 @@ class OutputConfig:
     observables_per_cycle: int = 32  # samples of the time series per cycle
     compression: str = "gzip"  # "gzip", "lzf" or "none"
     checkpoint_every_cycles: float = 5.0  # 0 = only at the end
-    velocities: bool = True  # write velocity and angular_velocity with every frame
+    velocities: bool = False  # write velocity and angular_velocity with every frame (3x the frame data)
 
 
 @dataclass(frozen=True)
@@ -102,7 +105,7 @@ class SimulationConfig:
             raise ConfigError(f"a config must be a mapping of sections, got {type(mapping).__name__}")
         mapping = dict(mapping)
         reject_unknown(mapping, _TOP_KEYS, "")
-        gravity = number(mapping.get("gravity", 9.81), "gravity", minimum=0.0)
+        gravity = check_value("gravity", mapping.get("gravity", 9.81))
         box = _box(mapping.get("container", {}))
         vibration = _vibration(mapping.get("vibration", {}), gravity)
         materials = _section(mapping, "materials", {"particle", "wall"})
@@ -124,23 +127,24 @@ class SimulationConfig:
             guard=_dataclass(GuardConfig, mapping.get("guard"), GuardConfig(), "guard"),
             output=_dataclass(OutputConfig, mapping.get("output"), OutputConfig(), "output"),
             particles=validate_particles_section(mapping.get("particles")),
-            name=string(mapping.get("name", "run"), "name"),
-            device=None if mapping.get("device") is None else string(mapping["device"], "device"),
-            seed=integer(mapping.get("seed", 0), "seed", minimum=0),
-            statistics=boolean(mapping.get("statistics", False), "statistics"),
+            name=_name(mapping.get("name", "run")),
+            device=_device(mapping.get("device")),
+            seed=check_value("seed", mapping.get("seed", 0)),
+            statistics=check_value("statistics", mapping.get("statistics", False)),
         )
         _check_ranges(config)
         return config
 
 
-_INTEGER_KEYS = {"check_interval", "capacity", "bucket_capacity", "snapshots_per_cycle", "snapshot_every_cycles",
-                 "observables_per_cycle"}
-_ZERO_ALLOWED = {"snapshots_per_cycle"}
-_OPTIONAL_KEYS = {"dt", "skin", "capacity", "bucket_capacity", "duration", "cycles"}  # null means "automatic" / "not given"
 _TOP_KEYS = {
     "container", "vibration", "gravity", "materials", "interactions", "time", "neighbors", "guard", "output",
     "particles", "name", "device", "seed", "statistics",
 }
+#: Run names: a folder name under runs/, never a path.
+_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9._-]{0,127}$")
+_DEVICE = re.compile(r"^(cpu|cuda|cuda:\d{1,3})$")
+#: Lowest non-zero drive frequency [Hz]: below it the derived amplitude and period overflow.
+MIN_FREQUENCY = 1.0e-3
 
 
 def _section(mapping, name, allowed):
@@ -158,33 +162,29 @@ def _dataclass(cls, value, default, path):
         raise ConfigError(f"'{path}' must be a mapping, got {type(value).__name__}")
     names = {f.name for f in dataclasses.fields(cls)}
     reject_unknown(value, names, path)
-    kwargs = {}
-    for key, item in value.items():
-        current = getattr(default, key)
-        if key in _INTEGER_KEYS:
-            if item is None and key in _OPTIONAL_KEYS:
-                kwargs[key] = None
-            else:
-                kwargs[key] = integer(item, f"{path}.{key}", minimum=0 if key in _ZERO_ALLOWED else 1)
-        elif isinstance(current, bool):
-            kwargs[key] = boolean(item, f"{path}.{key}")
-        elif isinstance(current, str):
-            if not isinstance(item, str):
-                raise ConfigError(f"'{path}.{key}' must be a string, got {item!r}")
-            kwargs[key] = item
-        elif item is None and key in _OPTIONAL_KEYS:
-            kwargs[key] = None
-        else:
-            kwargs[key] = number(item, f"{path}.{key}", minimum=0.0)
+    kwargs = {key: check_value(f"{path}.{key}", item) for key, item in value.items()}
     return dataclasses.replace(default, **kwargs)
+
+
+def _name(name):
+    name = string(name, "name")
+    if not _NAME.match(name):
+        raise ConfigError(f"'name' = {show(name)}: a run name is a folder name (letters, digits, '.', '_', '-', "
+                          f"at most 128, not starting with '.' or '-'), never a path")
+    return name
+
+
+def _device(device):
+    if device is None:
+        return None
+    if not isinstance(device, str) or not _DEVICE.match(device):
+        raise ConfigError(f"'device' = {show(device)}: must be 'cpu', 'cuda' or 'cuda:N'")
+    return device
 
 
 def _interaction(value, default, path):
     interaction = _dataclass(Interaction, value, default, path)
-    if interaction.model not in NORMAL_MODELS:
-        raise ConfigError(f"'{path}.model' = {interaction.model!r}: must be one of {sorted(NORMAL_MODELS)}")
-    if not 0.0 < interaction.restitution <= 1.0:
-        raise ConfigError(f"'{path}.restitution' = {interaction.restitution}: must be in (0, 1]")
+    assert interaction.model in NORMAL_MODELS  # the schema's choices
     if interaction.dynamic_friction > interaction.static_friction:
         raise ConfigError(
             f"'{path}.dynamic_friction' = {interaction.dynamic_friction} exceeds "
@@ -200,14 +200,14 @@ def _box(value):
     default = Box()
     size = value.get("size", default.lengths)
     if not isinstance(size, (list, tuple)) or len(size) != 3:
-        raise ConfigError(f"'container.size' must be three lengths [m] (x, y, z), got {size!r}")
-    size = tuple(number(s, f"container.size[{k}]", minimum=0.0, open_minimum=True) for k, s in enumerate(size))
+        raise ConfigError(f"'container.size' must be three lengths [m] (x, y, z), got {show(size)}")
+    key = lookup("container.size")
+    size = tuple(number(s, f"container.size[{k}]", minimum=key.minimum, maximum=key.maximum, open_minimum=True)
+                 for k, s in enumerate(size))
     periodic = value.get("periodic", default.periodic)
     if not isinstance(periodic, (list, tuple)) or len(periodic) != 2 or not all(isinstance(p, bool) for p in periodic):
-        raise ConfigError(f"'container.periodic' must be two booleans (x, y), got {periodic!r}")
-    lid = value.get("lid", default.lid)
-    if not isinstance(lid, bool):
-        raise ConfigError(f"'container.lid' must be a boolean, got {lid!r}")
+        raise ConfigError(f"'container.periodic' must be two booleans (x, y), got {show(periodic)}")
+    lid = check_value("container.lid", value.get("lid", default.lid))
     return Box(lengths=size, periodic=tuple(periodic), lid=lid)
 
 
@@ -217,11 +217,14 @@ def _vibration(value, gravity):
     reject_unknown(value, {"gamma", "amplitude", "frequency", "phase", "ramp_cycles"}, "vibration")
     if "gamma" in value and "amplitude" in value:
         raise ConfigError("'vibration.gamma' and 'vibration.amplitude' are exclusive: give one of them")
-    frequency = number(value.get("frequency", 0.0), "vibration.frequency", minimum=0.0)
-    phase = number(value.get("phase", 0.0), "vibration.phase")
-    ramp = number(value.get("ramp_cycles", 0.0), "vibration.ramp_cycles", minimum=0.0)
+    frequency = check_value("vibration.frequency", value.get("frequency", 0.0))
+    if 0 < frequency < MIN_FREQUENCY:
+        raise ConfigError(f"'vibration.frequency' = {frequency!r} is out of range: must be 0 (at rest) or "
+                          f">= {MIN_FREQUENCY} [Hz]")
+    phase = check_value("vibration.phase", value.get("phase", 0.0))
+    ramp = check_value("vibration.ramp_cycles", value.get("ramp_cycles", 0.0))
     if "gamma" in value:
-        gamma = number(value["gamma"], "vibration.gamma", minimum=0.0)
+        gamma = check_value("vibration.gamma", value["gamma"])
         if gamma > 0 and frequency <= 0:
             raise ConfigError("'vibration.gamma' > 0 needs 'vibration.frequency' > 0 [Hz]")
         if gamma > 0 and gravity <= 0:
@@ -229,34 +232,19 @@ def _vibration(value, gravity):
         if gamma == 0:
             return Vibration(0.0, frequency, phase, ramp)
         return Vibration.from_gamma(gamma, frequency, gravity=gravity, phase=phase, ramp_cycles=ramp)
-    amplitude = number(value.get("amplitude", 0.0), "vibration.amplitude", minimum=0.0)
+    amplitude = check_value("vibration.amplitude", value.get("amplitude", 0.0))
     if amplitude > 0 and frequency <= 0:
         raise ConfigError("'vibration.amplitude' > 0 needs 'vibration.frequency' > 0 [Hz]")
     return Vibration(amplitude, frequency, phase, ramp)
 
 
 def _check_ranges(config):
-    for path, material in (("materials.particle", config.particle_material), ("materials.wall", config.wall_material)):
-        if material.density <= 0 or material.youngs_modulus <= 0:
-            raise ConfigError(f"'{path}': density and youngs_modulus must be > 0")
-    if config.time.dt is not None and config.time.dt <= 0:
-        raise ConfigError(f"'time.dt' = {config.time.dt}: must be > 0 [s]")
-    if not 0 < config.time.dt_fraction <= 0.2:
-        raise ConfigError(f"'time.dt_fraction' = {config.time.dt_fraction}: must be in (0, 0.2]")
-    if config.neighbors.skin is not None and config.neighbors.skin <= 0:
-        raise ConfigError(f"'neighbors.skin' = {config.neighbors.skin}: must be > 0 [m]")
-    if config.guard.penetration_limit <= 0 or config.guard.speed_limit <= 0:
-        raise ConfigError("'guard.penetration_limit' and 'guard.speed_limit' must be > 0")
+    """Combinations of keys (single values are checked against the schema as they are read)."""
     t = config.time
     if t.duration is not None and t.cycles is not None:
         raise ConfigError("'time.duration' [s] and 'time.cycles' are exclusive: give one of them")
     if t.cycles is not None and config.vibration.frequency <= 0:
         raise ConfigError("'time.cycles' needs 'vibration.frequency' > 0 [Hz]")
-    if config.output.compression not in ("gzip", "lzf", "none"):
-        raise ConfigError(f"'output.compression' = {config.output.compression!r}: must be gzip, lzf or none")
-    lengths = config.box.lengths
-    if lengths[2] <= 0 or min(lengths) <= 0:
-        raise ConfigError("'container.size' entries must be > 0 [m]")
 
 
 # ---------------------------------------------------------------- files and overrides
@@ -309,19 +297,14 @@ def physics_hash(config: SimulationConfig) -> str:
 
 
 def apply_override(mapping: dict, assignment: str) -> dict:
-    """Apply ``key.sub=value`` (value parsed as YAML) to a nested mapping, in place."""
-    import yaml
-
-    if "=" not in assignment:
+    """Apply ``key.sub=value`` (value parsed as YAML, numbers such as 8e-5 as floats) in place."""
+    if not isinstance(assignment, str) or "=" not in assignment:
         raise ConfigError(f"--set expects key.sub=value, got {assignment!r}")
     path, raw = assignment.split("=", 1)
     keys = [k for k in path.strip().split(".") if k]
     if not keys:
         raise ConfigError(f"--set expects key.sub=value, got {assignment!r}")
-    try:
-        value = yaml.safe_load(raw)
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"--set {path}: cannot parse value {raw!r}: {' '.join(str(exc).split())}") from None
+    value = parse_yaml(raw, f"--set {path}: the value {show(raw)}")
     node = mapping
     for key in keys[:-1]:
         child = node.get(key)
@@ -336,16 +319,7 @@ def apply_override(mapping: dict, assignment: str) -> dict:
 
 def load_mapping(path, overrides=()) -> dict:
     """Parse a YAML config file and apply ``--set`` overrides; raises ConfigError."""
-    import yaml
-
-    try:
-        with open(path) as fh:
-            mapping = yaml.safe_load(fh)
-    except FileNotFoundError:
-        raise ConfigError(f"config file not found: {path}") from None
-    except yaml.YAMLError as exc:
-        detail = " ".join(str(exc).split())
-        raise ConfigError(f"{path} is not valid YAML: {detail}") from None
+    mapping = read_yaml_file(path)
     if mapping is None:
         mapping = {}
     if not isinstance(mapping, dict):
@@ -364,3 +338,39 @@ def load_mapping(path, overrides=()) -> dict:
 def load_config(path, overrides=()) -> SimulationConfig:
     """Load, override and validate a YAML config file."""
     return SimulationConfig.from_mapping(load_mapping(path, overrides))
+
+
+# ---------------------------------------------------------------- docs
+def schema_markdown() -> str:
+    """The key table of docs/config.md: schema (warpdem.schema) plus the dataclass defaults."""
+    from .layers import PARTICLE_DEFAULTS
+
+    defaults = resolved_mapping(SimulationConfig())
+    defaults["particles"] = dict(PARTICLE_DEFAULTS)
+
+    def default_of(path):
+        node = defaults
+        for part in path.replace("[]", "").split("."):
+            if not isinstance(node, dict) or part not in node:
+                return "-"
+            node = node[part]
+        return _yaml_text(node)
+
+    rows = ["| key | default | allowed | unit | meaning |", "|---|---|---|---|---|"]
+    for key in KEYS:
+        unit = "" if key.unit in ("", "-") else key.unit
+        allowed = key.allowed() + (" or null" if key.nullable and key.allowed() else "")
+        rows.append(f"| `{key.path}` | {default_of(key.path)} | {allowed} | {unit} | {key.doc} |")
+    return "\n".join(rows) + "\n"
+
+
+def _yaml_text(value):
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return f"{value:g}"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_yaml_text(v) for v in value) + "]"
+    return str(value)

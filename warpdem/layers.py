@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .checks import integer, number, reject_unknown
+from .checks import check_value, reject_unknown, show
 from .errors import ConfigError
 
 
@@ -82,6 +82,8 @@ def stratified_layers(lengths, periodic, layers: Sequence[Layer], *, delta=0.002
 
 
 PARTICLE_KEYS = ("layers", "file", "delta", "jitter", "seed")
+#: Defaults of the lattice keys of the particles section.
+PARTICLE_DEFAULTS = {"delta": 0.002, "jitter": 0.0, "seed": 0}
 FILE_ARRAYS = ("positions", "diameters", "velocities", "angular_velocities", "species")
 
 
@@ -102,7 +104,7 @@ def validate_particles_section(section) -> dict | None:
         raise ConfigError("'particles' needs exactly one of 'layers' (lattice layers) or 'file' (a .npz)")
     if "file" in section:
         if not isinstance(section["file"], str) or not section["file"]:
-            raise ConfigError(f"'particles.file' must be a path to a .npz file, got {section['file']!r}")
+            raise ConfigError(f"'particles.file' must be a path to a .npz file, got {show(section['file'])}")
         return {"file": section["file"]}
     items = section["layers"]
     if not isinstance(items, Sequence) or isinstance(items, str) or not items:
@@ -113,14 +115,13 @@ def validate_particles_section(section) -> dict | None:
         if not isinstance(item, Mapping) or set(item) - {"diameter", "count", "species"} or \
                 not {"diameter", "count"} <= set(item):
             raise ConfigError(f"'{path}' must be a mapping with keys diameter [m], count and optional species")
-        count = integer(item["count"], f"{path}.count")
-        if count < 1:
-            raise ConfigError(f"'{path}.count' = {count}: must be >= 1 lattice layer")
-        layers.append({"diameter": number(item["diameter"], f"{path}.diameter", minimum=0.0, open_minimum=True),
-                       "count": count, "species": integer(item.get("species", k), f"{path}.species")})
-    return {"layers": layers, "delta": number(section.get("delta", 0.002), "particles.delta", minimum=0.0),
-            "jitter": number(section.get("jitter", 0.0), "particles.jitter", minimum=0.0),
-            "seed": integer(section.get("seed", 0), "particles.seed")}
+        if isinstance(item["count"], int) and not isinstance(item["count"], bool) and item["count"] < 1:
+            raise ConfigError(f"'{path}.count' = {item['count']}: must be >= 1 lattice layer")
+        layers.append({"diameter": check_value(f"{path}.diameter", item["diameter"]),
+                       "count": check_value(f"{path}.count", item["count"]),
+                       "species": check_value(f"{path}.species", item.get("species", min(k, 255)))})
+    return {"layers": layers, **{key: check_value(f"particles.{key}", section.get(key, default))
+                                 for key, default in PARTICLE_DEFAULTS.items()}}
 
 
 def load_particle_file(path) -> dict:
@@ -148,6 +149,10 @@ def particles_from_config(config):
         return validate_particles(config, positions=a["positions"], diameters=a["diameters"],
                                   velocities=a.get("velocities"), angular_velocities=a.get("angular_velocities"),
                                   species=a.get("species"))
+    from .budget import check_particle_count, lattice_particle_count
+
+    check_particle_count(lattice_particle_count(config.box.lengths, config.box.periodic, section["layers"]),
+                         "particles.layers")
     layers = [Layer(item["diameter"], item["count"], item["species"]) for item in section["layers"]]
     x, d, s = stratified_layers(config.box.lengths, config.box.periodic, layers, delta=section["delta"],
                                 jitter=section["jitter"], seed=section["seed"])

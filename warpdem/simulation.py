@@ -25,6 +25,7 @@ import warp as wp
 from . import kernels as _kernels  # noqa: F401  (documents that kernels ship with the package)
 from .config import SimulationConfig
 from .container import WALL_NAMES
+from .budget import check_table_size
 from .errors import ContactCapacityError, ParticleInputError, SimulationError
 from .kernels import errors as kerr
 from .kernels import forces as kf
@@ -188,6 +189,7 @@ class Simulation:
         self.dt = cfg.time.dt if cfg.time.dt is not None else cfg.time.dt_fraction * self.contact_time
         self.skin = cfg.neighbors.skin if cfg.neighbors.skin is not None else 0.2 * float(np.min(diameters))
         capacity = cfg.neighbors.capacity or estimate_capacity(diameters, self.skin)
+        check_table_size(n, capacity)
 
         drive = Drive()
         drive.amplitude = cfg.vibration.amplitude
