@@ -18,7 +18,7 @@ from .contact_laws import (
 from .drive import Drive, container_acceleration
 from .errors import WALL_PENETRATION, ErrorFlags, raise_error
 from .state import Box, ContactTable, Particles, Walls, minimum_image, reset_contact
-from .stats import ContactStats, book_pair, book_wall, contact_work, rolling_work
+from .stats import ContactStats, book_pair, book_wall, contact_work, rolling_work, sliding_work
 
 
 @wp.func
@@ -65,7 +65,7 @@ def contact_update(
     of the particle relative to the partner and ``w_rel`` its relative angular velocity
     (mid-step velocities); ``r_eff`` [m] is the rolling radius R*. Returns the total and
     the tangential force on the row's particle [N], its rolling moment [N m], and this
-    step's dissipated, shear and rolling work [J] (kernels/stats.py).
+    step's dissipated, shear, sliding and rolling work [J] (kernels/stats.py).
     """
     vn = wp.dot(vc, n)
     fn_old = table.normal_force[slot]
@@ -81,32 +81,42 @@ def contact_update(
     table.overlap[slot] = S
     table.tangential_force[slot] = ft
     table.sliding[slot] = sliding
-    diss, shear = contact_work(fn_old, fn, S - S_old, ft_prev, ft, dst)
+    # Work increment along n: the law's own dS, except in the step where the contact starts
+    # (no history, S_old = 0): then the contact points also closed the rest of the gap, and
+    # the integrator moved them by vn dt along n, so that is the increment the force works on.
+    dS = S - S_old
+    if S_old == wp.float64(0.0):
+        dS = -vn * dt
+    diss, shear = contact_work(fn_old, fn, dS, ft_prev, ft, dst)
+    slide = sliding_work(ft_prev, ft, dst, p.tangential_ratio * k_load)
     mr = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
     roll = wp.float64(0.0)
     if table.rolling != 0:  # allocated exactly when this interaction's mu_r > 0
         mr, roll = rolling_update(table, slot, n, w_rel, fn, k_load, r_eff, p, dt)
-    return fn * n + ft, ft, mr, diss, shear, roll
+    return fn * n + ft, ft, mr, diss, shear, slide, roll
 
 
 @wp.func
 def contact_release(
-    table: ContactTable, slot: wp.int32, S: wp.float64, n: wp.vec3d, vc: wp.vec3d, w_rel: wp.vec3d, dt: wp.float64
+    table: ContactTable, slot: wp.int32, S: wp.float64, n: wp.vec3d, vc: wp.vec3d, w_rel: wp.vec3d,
+    k_tangential: wp.float64, dt: wp.float64
 ):
     """Work of the step in which a contact opens (forces fall to zero), then forget it.
 
-    Returns (dissipated, shear, rolling) work [J].
+    The tangential force falls to the zero Coulomb cap, which the sliding work books as a
+    slip (``k_tangential`` [N/m] is K_t). Returns (dissipated, shear, sliding, rolling) work [J].
     """
     zero = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
     vn = wp.dot(vc, n)
     dst = (vc - vn * n) * dt
     ft_prev = rotate_into_plane(table.tangential_force[slot], n)
     diss, shear = contact_work(table.normal_force[slot], wp.float64(0.0), S - table.overlap[slot], ft_prev, zero, dst)
+    slide = sliding_work(ft_prev, zero, dst, k_tangential)
     roll = wp.float64(0.0)
     if table.rolling != 0:
         roll = rolling_work(rotate_into_plane(table.rolling_torque[slot], n), zero, rolling_increment(w_rel, n, dt))
     reset_contact(table, slot)
-    return diss, shear, roll
+    return diss, shear, slide, roll
 
 
 @wp.kernel
@@ -152,18 +162,21 @@ def body_and_wall_forces(
         vc = v + wp.cross(w, -r * n) - walls.velocity[wall]
         if S <= wp.float64(0.0):
             if wall_contacts.overlap[slot] != wp.float64(0.0):
-                diss, shear, roll = contact_release(wall_contacts, slot, S, n, vc, w, tangential_dt)
+                diss, shear, slide, roll = contact_release(
+                    wall_contacts, slot, S, n, vc, w, params.tangential_ratio * particles.wall_stiffness[i],
+                    tangential_dt,
+                )
                 if stats.enabled != 0:
-                    book_wall(stats, i, diss, shear, roll)
+                    book_wall(stats, i, diss, shear, slide, roll)
             continue
         if S > penetration_limit * r:
             raise_error(errors, WALL_PENETRATION, i, wp.int32(step), S / r)
         began = wall_contacts.overlap[slot] == wp.float64(0.0)
-        F, ft, mr, diss, shear, roll = contact_update(
+        F, ft, mr, diss, shear, slide, roll = contact_update(
             wall_contacts, slot, S, n, vc, w, particles.wall_stiffness[i], m, r, params, tangential_dt
         )
         if stats.enabled != 0:
-            book_wall(stats, i, diss, shear, roll)
+            book_wall(stats, i, diss, shear, slide, roll)
             if began:
                 stats.wall_collisions[i] = stats.wall_collisions[i] + 1
         f = f + F
@@ -204,9 +217,11 @@ def pair_forces(
                 n_open = dx / dist
                 wj_open = particles.angular_velocity[j]
                 vc_open = (vi + wp.cross(wi, -ri * n_open)) - (particles.velocity[j] + wp.cross(wj_open, rj * n_open))
-                diss, shear, roll = contact_release(contacts, slot, S, n_open, vc_open, wi - wj_open, dt)
+                kj_open = particles.stiffness[j]
+                kt_open = params.tangential_ratio * (ki * kj_open / (ki + kj_open))
+                diss, shear, slide, roll = contact_release(contacts, slot, S, n_open, vc_open, wi - wj_open, kt_open, dt)
                 if stats.enabled != 0:
-                    book_pair(stats, i, j, diss, shear, roll)
+                    book_pair(stats, i, j, diss, shear, slide, roll)
             continue
         n = dx / dist
         kj = particles.stiffness[j]
@@ -216,11 +231,11 @@ def pair_forces(
         wj = particles.angular_velocity[j]
         vc = (vi + wp.cross(wi, -ri * n)) - (particles.velocity[j] + wp.cross(wj, rj * n))
         began = contacts.overlap[slot] == wp.float64(0.0)
-        F, ft, mr, diss, shear, roll = contact_update(
+        F, ft, mr, diss, shear, slide, roll = contact_update(
             contacts, slot, S, n, vc, wi - wj, k_load, m_eff, ri * rj / (ri + rj), params, dt
         )
         if stats.enabled != 0:
-            book_pair(stats, i, j, diss, shear, roll)
+            book_pair(stats, i, j, diss, shear, slide, roll)
             if began:
                 c = i * stats.species_count + particles.species[j]
                 stats.pair_collisions[c] = stats.pair_collisions[c] + 1

@@ -3,17 +3,23 @@
 Per step and contact, on the contact law's own increments (trapezoidal rule):
 
     dW_diss  = 1/2 (F_n,old + F_n) dS - 1/2 (F_t,old + F_t) . dS_t     (Eq. 15: -F_ij . v_rel dt)
-    dW_shear = 1/2 (|F_t,old| + |F_t|) |dS_t|                            (Eq. 17, part of dW_diss)
+    dW_shear = 1/2 (|F_t,old| + |F_t|) |dS_t|                            (Eq. 17 as the paper writes it)
+    dW_slide = 1/2 (F_t,old + F_t) . dS_slip,  dS_slip = (trial - F_t) / K_t   (sliding friction)
     dW_roll  = -1/2 (M_r,old + M_r) . dtheta_r                           (Eq. 16, beside dW_diss)
 
-with dS the overlap increment, dS_t the tangential increment and dtheta_r the rolling
-rotation of this step; F_t,old (M_r,old) is the stored force (moment) already rotated
-into the current tangent plane. Rolling work is zero unless rolling resistance is on. A particle-particle contact
-books half of its work on each particle, a wall contact all of it on its particle; the
-``owner_*`` arrays book each contact whole on one particle (the pair's row owner), an
-independent path to the same system total. Work of the container's inertial force
-(container frame) is booked in the drift, on the same position increments the
-integrator uses. All interval accumulators are reset by the host at each sample.
+with dS the overlap increment (in the step where a contact starts, -v_n dt: the contact
+points' normal displacement in that step, gap included), dS_t the tangential increment and
+dtheta_r the rolling rotation of this step; F_t,old (M_r,old) is the stored force (moment)
+already rotated into the current tangent plane, trial = F_t,old - K_t dS_t the Coulomb law's
+trial force. dW_slide is zero in a sticking step (F_t = trial) and is exactly the tangential
+part of dW_diss less the change of the tangential spring energy |F_t|^2 / (2 K_t): the
+frictional dissipation, a part of dW_diss. dW_shear is not: it also counts the reversible work
+of a sticking spring. Rolling work is zero unless rolling resistance is on. A
+particle-particle contact books half of its work on each particle, a wall contact all of it
+on its particle; the ``owner_*`` arrays book each contact whole on one particle (the pair's
+row owner). Work of the container's inertial force (container frame) is booked in the drift,
+on the same position increments the integrator uses. All interval accumulators are reset by
+the host at each sample.
 """
 
 import warp as wp
@@ -27,7 +33,8 @@ class ContactStats:
     enabled: wp.int32  # 0: nothing is booked
     species_count: wp.int32  # S; pair collisions are counted per (row particle, partner species)
     work_diss: wp.array(dtype=wp.float64)  # (N,) attributed dissipated work this interval [J]
-    work_shear: wp.array(dtype=wp.float64)  # (N,) attributed shear work this interval [J]
+    work_shear: wp.array(dtype=wp.float64)  # (N,) attributed shear work (Eq. 17) this interval [J]
+    work_slide: wp.array(dtype=wp.float64)  # (N,) attributed sliding-friction dissipation this interval [J]
     work_roll: wp.array(dtype=wp.float64)  # (N,) attributed rolling-resistance work this interval [J]
     owner_diss: wp.array(dtype=wp.float64)  # (N,) whole-contact dissipated work by owner [J]
     owner_shear: wp.array(dtype=wp.float64)  # (N,) whole-contact shear work by owner [J]
@@ -47,6 +54,21 @@ def contact_work(
 
 
 @wp.func
+def sliding_work(ft_old: wp.vec3d, ft: wp.vec3d, dst: wp.vec3d, k_tangential: wp.float64):
+    """Frictional dissipation of one contact over one step [J], >= 0 in a sliding step.
+
+    1/2 (F_t,old + F_t) . dS_slip with the slip dS_slip = (trial - F_t) / K_t [m], trial =
+    F_t,old - K_t dS_t the Coulomb law's trial force (the same operations, so a sticking step
+    gives exactly 0). Equals the tangential work less the change of |F_t|^2 / (2 K_t).
+    """
+    w = wp.float64(0.0)
+    if k_tangential > wp.float64(0.0):
+        trial = ft_old - k_tangential * dst
+        w = wp.float64(0.5) * wp.dot(ft_old + ft, trial - ft) / k_tangential
+    return w
+
+
+@wp.func
 def rolling_work(m_old: wp.vec3d, m: wp.vec3d, dtheta: wp.vec3d):
     """Rolling-resistance work of one contact over one step, Eq. 16 [J] (positive when dissipating)."""
     return -wp.float64(0.5) * wp.dot(m_old + m, dtheta)
@@ -54,7 +76,8 @@ def rolling_work(m_old: wp.vec3d, m: wp.vec3d, dtheta: wp.vec3d):
 
 @wp.func
 def book_pair(
-    stats: ContactStats, i: wp.int32, j: wp.int32, diss: wp.float64, shear: wp.float64, roll: wp.float64
+    stats: ContactStats, i: wp.int32, j: wp.int32, diss: wp.float64, shear: wp.float64, slide: wp.float64,
+    roll: wp.float64,
 ):
     """Half of a pair contact's work to each particle; the whole to the row owner i."""
     half = wp.float64(0.5)
@@ -62,6 +85,9 @@ def book_pair(
     wp.atomic_add(stats.work_diss, j, half * diss)
     wp.atomic_add(stats.work_shear, i, half * shear)
     wp.atomic_add(stats.work_shear, j, half * shear)
+    if slide != wp.float64(0.0):
+        wp.atomic_add(stats.work_slide, i, half * slide)
+        wp.atomic_add(stats.work_slide, j, half * slide)
     if roll != wp.float64(0.0):
         wp.atomic_add(stats.work_roll, i, half * roll)
         wp.atomic_add(stats.work_roll, j, half * roll)
@@ -70,9 +96,14 @@ def book_pair(
 
 
 @wp.func
-def book_wall(stats: ContactStats, i: wp.int32, diss: wp.float64, shear: wp.float64, roll: wp.float64):
+def book_wall(
+    stats: ContactStats, i: wp.int32, diss: wp.float64, shear: wp.float64, slide: wp.float64, roll: wp.float64
+):
+    """All of a wall contact's work to its particle."""
     wp.atomic_add(stats.work_diss, i, diss)
     wp.atomic_add(stats.work_shear, i, shear)
+    if slide != wp.float64(0.0):
+        wp.atomic_add(stats.work_slide, i, slide)
     if roll != wp.float64(0.0):
         wp.atomic_add(stats.work_roll, i, roll)
     stats.owner_diss[i] = stats.owner_diss[i] + diss

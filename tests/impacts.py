@@ -12,10 +12,11 @@ from util import D, config
 
 
 def wall_impacts(speeds, *, e=0.9, phases=25, seed=0, dt_fraction=None, model="hysteretic", friction=(0.0, 0.0),
-                 tangential=None, device="cpu"):
+                 tangential=None, device="cpu", statistics=False):
     """Spheres of diameter D fired at the floor. Returns (v_in, v_out, sim), velocities (M, 3).
 
-    ``friction`` is (mu_s, mu_d); ``tangential`` (M,) adds a velocity along x. The run ends after every sphere has left the floor.
+    ``friction`` is (mu_s, mu_d); ``tangential`` (M,) adds a velocity along x. The run ends after every sphere has
+    left the floor; with ``statistics`` the simulation books the contact work (``sim.statistics``).
     """
     rng = np.random.default_rng(seed)
     speeds = np.repeat(np.asarray(speeds, float), phases)
@@ -35,21 +36,22 @@ def wall_impacts(speeds, *, e=0.9, phases=25, seed=0, dt_fraction=None, model="h
     if tangential is not None:
         v[:, 0] = np.repeat(np.asarray(tangential, float), phases) if len(tangential) * phases == m else tangential
     sim = warpdem.Simulation.from_particles(cfg, positions=np.column_stack([xy, z]), diameters=np.full(m, D),
-                                            velocities=v, device=device)
+                                            velocities=v, device=device, statistics=statistics)
     steps = int(np.ceil((3.0 * sim.contact_time) / dt)) + 4
     sim.step(steps)
     assert not (sim.wall_contacts.overlap.numpy() > 0).any(), "some sphere is still on the floor"
     return v, sim.state()["velocity"], sim
 
 
-def pair_impacts(speeds, *, ratio=1.0, e=0.9, phases=25, seed=0, dt_fraction=None, device="cpu"):
+def pair_impacts(speeds, *, ratio=1.0, e=0.9, phases=25, seed=0, dt_fraction=None, model="hysteretic", device="cpu",
+                 statistics=False):
     """Head-on pairs along x (diameters D and D/ratio). Returns (v_in, v_out, masses, sim)."""
     rng = np.random.default_rng(seed)
     speeds = np.repeat(np.asarray(speeds, float), phases)
     m = len(speeds)
     d2 = D / ratio
     edge_y = (m + 1) * 2 * D
-    pp = {"restitution": e, "static_friction": 0.0, "dynamic_friction": 0.0}
+    pp = {"restitution": e, "static_friction": 0.0, "dynamic_friction": 0.0, "model": model}
     time = {} if dt_fraction is None else {"dt_fraction": dt_fraction}
     cfg = config((8 * D, edge_y, 4 * D), pp=pp, time=time)
     probe = warpdem.Simulation.from_particles(cfg, positions=[[4 * D, D, 2 * D], [6 * D, D, 2 * D]],
@@ -65,7 +67,8 @@ def pair_impacts(speeds, *, ratio=1.0, e=0.9, phases=25, seed=0, dt_fraction=Non
     # unequal velocities so the centre-of-mass frame moves: +0.7 v and -0.3 v
     vel[:m, 0] = 0.7 * speeds
     vel[m:, 0] = -0.3 * speeds
-    sim = warpdem.Simulation.from_particles(cfg, positions=pos, diameters=diam, velocities=vel, device=device)
+    sim = warpdem.Simulation.from_particles(cfg, positions=pos, diameters=diam, velocities=vel, device=device,
+                                            statistics=statistics)
     sim.step(int(np.ceil(3.0 * sim.contact_time / dt)) + 4)
     assert not (sim.neighbors.table.overlap.numpy() > 0).any(), "some pair is still in contact"
     masses = sim.particles.mass.numpy()

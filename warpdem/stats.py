@@ -1,8 +1,8 @@
 """Collision statistics and energy accounting (paper Section 2.3, Eqs. 15-21).
 
 The kernels book, every step and on the contact law's own increments, each contact's
-dissipated work (Eq. 15) and shear work (Eq. 17), the contacts that begin, and the work of
-the container's inertial force (see ``warpdem.kernels.stats``). :class:`Statistics` owns
+dissipated work (Eq. 15), shear work (Eq. 17) and sliding-friction dissipation, the contacts
+that begin, and the work of the container's inertial force (see ``warpdem.kernels.stats``). :class:`Statistics` owns
 those device buffers; :meth:`Statistics.sample` reads and resets them once per output
 interval (one host copy per interval, none per step) and returns an :class:`IntervalSample`.
 
@@ -14,7 +14,10 @@ cumulative Eq. 16 rolling-resistance work (zero unless rolling resistance is on)
 W_diss and W_roll contain the elastic energy still stored in open contacts, so the energy
 actually dissipated is W_diss + W_roll - (E_stored - E_stored,0), with E_stored =
 F_n^2/(2 K_u) + |F_t|^2/(2 K_t) + |M_r|^2/(2 K_r) (K S^2/2 for the spring-dashpot normal
-part). W_shear is part of W_diss, never added to it.
+part). W_shear (Eq. 17, |F_t| |dS_t|) is reported for comparison with the paper and is NOT a part of
+W_diss: it also counts the reversible work of a sticking tangential spring. W_slide, the
+frictional dissipation of sliding (the tangential work less the change of the tangential
+spring energy), is a part of W_diss; neither is ever added to the budget again.
 Attribution: half of a particle-particle contact to each particle, all of a wall contact to
 its particle, so per-particle values sum to the system total.
 """
@@ -33,6 +36,7 @@ UNITS = {
     "pair_collision_frequency": "1/s", "wall_collision_frequency": "1/s", "active_pair_contacts": "1",
     "active_wall_contacts": "1", "dissipated_work": "J", "shear_work": "J", "dissipated_power": "W",
     "shear_power": "W", "mean_dissipated_power": "W", "mean_shear_power": "W", "input_work": "J",
+    "sliding_work": "J", "sliding_power": "W", "mean_sliding_power": "W", "cumulative_sliding_work": "J",
     "rolling_work": "J", "rolling_power": "W", "cumulative_rolling_work": "J",
     "kinetic_translational": "J", "kinetic_rotational": "J", "potential": "J", "stored_elastic": "J",
     "cumulative_dissipated_work": "J", "cumulative_shear_work": "J", "cumulative_input_work": "J",
@@ -41,7 +45,7 @@ UNITS = {
 
 
 #: The ContactStats arrays that accumulate over one output interval (zeroed at each sample).
-INTERVAL_FIELDS = ("work_diss", "work_shear", "work_roll", "owner_diss", "owner_shear", "input_work",
+INTERVAL_FIELDS = ("work_diss", "work_shear", "work_slide", "work_roll", "owner_diss", "owner_shear", "input_work",
                    "pair_collisions", "wall_collisions")
 
 
@@ -62,7 +66,7 @@ def disabled_stats(device) -> ContactStats:
     s.species_count = 1
     one_f = wp.zeros(1, dtype=wp.float64, device=device)
     one_i = wp.zeros(1, dtype=wp.int32, device=device)
-    s.work_diss = s.work_shear = s.work_roll = s.owner_diss = s.owner_shear = s.input_work = one_f
+    s.work_diss = s.work_shear = s.work_slide = s.work_roll = s.owner_diss = s.owner_shear = s.input_work = one_f
     s.pair_collisions = s.wall_collisions = one_i
     return s
 
@@ -85,7 +89,8 @@ class IntervalSample:
     active_pair_contacts: int
     active_wall_contacts: int
     dissipated_work: np.ndarray  # (N,) attributed Eq. 15 work in the interval [J]
-    shear_work: np.ndarray  # (N,) attributed Eq. 17 work in the interval [J]
+    shear_work: np.ndarray  # (N,) attributed Eq. 17 work in the interval [J] (not a part of W_diss)
+    sliding_work: np.ndarray  # (N,) attributed sliding-friction dissipation in the interval [J] (part of W_diss)
     rolling_work: np.ndarray  # (N,) attributed Eq. 16 rolling-resistance work in the interval [J]
     species: np.ndarray  # (N,) species of each particle
     owner_dissipated_work: float  # system total booked whole per contact [J]
@@ -124,6 +129,11 @@ class IntervalSample:
         return total, np.divide(total, count, out=np.zeros(S), where=count > 0)
 
     @property
+    def sliding_power(self) -> np.ndarray:
+        """Per-particle sliding-friction dissipation rate [W]."""
+        return self.sliding_work / self.interval
+
+    @property
     def rolling_power(self) -> np.ndarray:
         """Per-particle rolling-resistance dissipation rate (Eq. 16 work / interval) [W]."""
         return self.rolling_work / self.interval
@@ -142,6 +152,7 @@ class Statistics:
         s.species_count = self.species_count
         s.work_diss = wp.zeros(n, dtype=wp.float64, device=dev)
         s.work_shear = wp.zeros(n, dtype=wp.float64, device=dev)
+        s.work_slide = wp.zeros(n, dtype=wp.float64, device=dev)
         s.work_roll = wp.zeros(n, dtype=wp.float64, device=dev)
         s.owner_diss = wp.zeros(n, dtype=wp.float64, device=dev)
         s.owner_shear = wp.zeros(n, dtype=wp.float64, device=dev)
@@ -153,6 +164,7 @@ class Statistics:
         self._last_time = sim.time
         self.cumulative_dissipated = 0.0
         self.cumulative_shear = 0.0
+        self.cumulative_sliding = 0.0
         self.cumulative_rolling = 0.0
         self.cumulative_input = 0.0
         self._e0 = None
@@ -160,7 +172,8 @@ class Statistics:
     def state_dict(self) -> dict:
         """Host-side cumulative sums and budget origin (for checkpoints)."""
         return {"last_time": self._last_time, "cumulative_dissipated": self.cumulative_dissipated,
-                "cumulative_shear": self.cumulative_shear, "cumulative_rolling": self.cumulative_rolling,
+                "cumulative_shear": self.cumulative_shear, "cumulative_sliding": self.cumulative_sliding,
+                "cumulative_rolling": self.cumulative_rolling,
                 "cumulative_input": self.cumulative_input,
                 "e0": list(self._e0) if self._e0 is not None else None}
 
@@ -168,6 +181,7 @@ class Statistics:
         self._last_time = state["last_time"]
         self.cumulative_dissipated = state["cumulative_dissipated"]
         self.cumulative_shear = state["cumulative_shear"]
+        self.cumulative_sliding = state["cumulative_sliding"]
         self.cumulative_rolling = state["cumulative_rolling"]
         self.cumulative_input = state["cumulative_input"]
         self._e0 = tuple(state["e0"]) if state["e0"] is not None else None
@@ -176,7 +190,8 @@ class Statistics:
         """Zero the interval accumulators and the cumulative sums; the budget restarts now."""
         self._zero_interval()
         self._last_time = self.sim.time
-        self.cumulative_dissipated = self.cumulative_shear = self.cumulative_rolling = self.cumulative_input = 0.0
+        self.cumulative_dissipated = self.cumulative_shear = self.cumulative_sliding = 0.0
+        self.cumulative_rolling = self.cumulative_input = 0.0
         self._e0 = self._mechanical()
 
     def sample(self) -> IntervalSample:
@@ -190,6 +205,7 @@ class Statistics:
         wall = np.bincount(sp, weights=s.wall_collisions.numpy(), minlength=S).astype(np.int64)
         diss = s.work_diss.numpy().copy()
         shear = s.work_shear.numpy().copy()
+        slide = s.work_slide.numpy().copy()
         roll = s.work_roll.numpy().copy()
         _, open_pairs, open_walls = self.sim.open_contacts()
         sample = IntervalSample(
@@ -201,6 +217,7 @@ class Statistics:
             active_wall_contacts=int(open_walls.sum()),
             dissipated_work=diss,
             shear_work=shear,
+            sliding_work=slide,
             rolling_work=roll,
             species=sp,
             owner_dissipated_work=float(s.owner_diss.numpy().sum()),
@@ -209,6 +226,7 @@ class Statistics:
         )
         self.cumulative_dissipated += float(diss.sum())
         self.cumulative_shear += float(shear.sum())
+        self.cumulative_sliding += float(slide.sum())
         self.cumulative_rolling += float(roll.sum())
         self.cumulative_input += sample.input_work
         self._zero_interval()
@@ -240,6 +258,7 @@ class Statistics:
             "stored_elastic": stored,
             "cumulative_dissipated_work": self.cumulative_dissipated,
             "cumulative_shear_work": self.cumulative_shear,
+            "cumulative_sliding_work": self.cumulative_sliding,
             "cumulative_rolling_work": self.cumulative_rolling,
             "cumulative_input_work": self.cumulative_input,
             "dissipated_energy": lost - (stored - stored0),
@@ -285,6 +304,9 @@ class StatisticsRecorder:
             "shear_power": float(sample.shear_work.sum()) / dt,
             "mean_dissipated_power": float(sample.dissipated_work.sum()) / dt / n,
             "mean_shear_power": float(sample.shear_work.sum()) / dt / n,
+            "sliding_work": float(sample.sliding_work.sum()),
+            "sliding_power": float(sample.sliding_work.sum()) / dt,
+            "mean_sliding_power": float(sample.sliding_work.sum()) / dt / n,
             "rolling_work": float(sample.rolling_work.sum()),
             "rolling_power": float(sample.rolling_work.sum()) / dt,
             "input_work": sample.input_work,
@@ -292,7 +314,8 @@ class StatisticsRecorder:
         }
         for (a, b), count in sample.pair_collisions_by_type.items():
             row[f"pair_collisions_{a}_{b}"] = count
-        for name, work in (("dissipated_power", sample.dissipated_work), ("shear_power", sample.shear_work)):
+        for name, work in (("dissipated_power", sample.dissipated_work), ("shear_power", sample.shear_work),
+                           ("sliding_power", sample.sliding_work)):
             total, mean = sample.by_species(work / dt)
             for a in range(len(total)):  # Eqs. 18-21 per species: total and per-particle average [W]
                 row[f"{name}_species_{a}"] = float(total[a])
