@@ -57,17 +57,66 @@ def check_table_size(n: int, capacity: int) -> None:
 
 @dataclass(frozen=True)
 class Estimate:
-    """Derived sizes of a run: particles, contact capacity, device bytes, steps, CPU time [s]."""
+    """Derived sizes of a run, from the config alone (no device allocation).
+
+    sizes, counts: distinct diameters [m] and how many particles have each; contact_time: the
+    shortest loading contact time [s]; dt [s]; skin [m]; capacity: contact partners per
+    particle; device_bytes: state and contact tables; steps: of vibration (None: no run length).
+    """
 
     particles: int
+    sizes: tuple
+    counts: tuple
+    contact_time: float
+    dt: float
+    skin: float
     capacity: int
     device_bytes: int
-    steps: int | None  # None: the config gives no run length
+    steps: int | None
 
     @property
     def cpu_seconds(self) -> float | None:
-        """Estimated wall time on the CPU kernels, from the measured CPU rate."""
+        """Estimated wall time [s] on the CPU kernels, from the measured CPU rate."""
         return None if self.steps is None else self.particles * self.steps / CPU_PARTICLE_STEPS_PER_S
+
+
+def estimate(config) -> Estimate:
+    """Sizes, time step and memory of ``config`` (lattice layers are counted, not built)."""
+    import numpy as np
+
+    from .materials import shortest_contact_duration
+    from .neighbors import estimate_capacity
+
+    section = config.particles
+    if not section:
+        raise ConfigError("the config has no 'particles' section (layers or a file)")
+    if "layers" in section:
+        layers = section["layers"]
+        n = lattice_particle_count(config.box.lengths, config.box.periodic, layers)
+        check_particle_count(n, "particles.layers")
+        per_size = {}
+        for item in layers:
+            per_size[item["diameter"]] = per_size.get(item["diameter"], 0) + int(
+                lattice_particle_count(config.box.lengths, config.box.periodic, [item]))
+        sizes, counts = tuple(sorted(per_size)), tuple(per_size[d] for d in sorted(per_size))
+    else:
+        from .layers import load_particle_file
+
+        d = np.asarray(load_particle_file(section["file"])["diameters"], dtype=float).ravel()
+        check_particle_count(len(d), f"particles.file {section['file']}")
+        values, tally = np.unique(d, return_counts=True)
+        sizes, counts = tuple(float(v) for v in values), tuple(int(c) for c in tally)
+    n = int(sum(counts))
+    t_c = shortest_contact_duration(sizes, config.particle_material, config.wall_material)
+    dt = config.time.dt or config.time.dt_fraction * t_c
+    skin = config.neighbors.skin or 0.2 * min(sizes)
+    capacity = config.neighbors.capacity or estimate_capacity(np.asarray(sizes), skin)
+    check_table_size(n, capacity)
+    from .simulation import state_bytes
+
+    memory = state_bytes(n, capacity, config.particle_particle.has_rolling_resistance,
+                         config.particle_wall.has_rolling_resistance)
+    return Estimate(n, sizes, counts, t_c, dt, skin, capacity, memory, run_steps(config, dt))
 
 
 def run_steps(config, dt: float) -> int | None:
@@ -78,6 +127,42 @@ def run_steps(config, dt: float) -> int | None:
     if t.duration is not None:
         return int(round(t.duration / dt))
     return None
+
+
+def preflight(config, device: str | None) -> Estimate:
+    """What ``warpdem run`` needs before it writes anything: a run length, the device, the memory.
+
+    Raises ConfigError with one line saying what is missing and what to do instead.
+    """
+    est = estimate(config)
+    if est.steps is None:
+        raise ConfigError("the config gives no run length: set time.cycles (drive periods) or time.duration [s]")
+    resolve_device(device, est)
+    free = device_free_bytes(device)
+    if free is not None and est.device_bytes > free:
+        raise ConfigError(f"the run needs about {est.device_bytes / 2**20:.0f} MiB of device memory, "
+                          f"{device} has {free / 2**20:.0f} MiB free")
+    return est
+
+
+def resolve_device(device: str | None, est: Estimate | None = None) -> str:
+    """The Warp device name ``device`` stands for; ConfigError when this machine lacks it."""
+    import warp as wp
+
+    if device is None:
+        return str(wp.get_device())
+    if device.startswith("cuda") and not wp.is_cuda_available():
+        hint = ""
+        if est is not None and est.cpu_seconds is not None:
+            hint = (f" (estimated {human_seconds(est.cpu_seconds)} for {est.particles} particles x "
+                    f"{est.steps:.3g} steps at {CPU_PARTICLE_STEPS_PER_S:.0e} particle-steps/s)")
+        raise ConfigError(f"device {device!r}: this machine has no CUDA GPU; run on the CPU with "
+                          f"--device cpu{hint}")
+    try:
+        return str(wp.get_device(device))
+    except (ValueError, RuntimeError):
+        names = ", ".join(str(d) for d in wp.get_devices())
+        raise ConfigError(f"device {device!r} is not available here (devices: {names})") from None
 
 
 def device_free_bytes(device: str | None) -> int | None:

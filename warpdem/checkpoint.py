@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import json
 import os
+import zipfile
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -69,12 +71,20 @@ def save_checkpoint(sim, path, *, extra: dict | None = None) -> Path:
     return path
 
 
+#: What a damaged .npz raises while it is read (truncated, overwritten, not a zip at all).
+_DAMAGED = (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile, zlib.error)
+
+
 def read_meta(path) -> dict:
     try:
         with np.load(path) as data:
-            return json.loads(bytes(data["meta"]).decode())
-    except (OSError, KeyError, ValueError) as exc:
-        raise CheckpointError(f"cannot read checkpoint {path}: {exc}") from None
+            meta = json.loads(bytes(data["meta"]).decode())
+    except _DAMAGED as exc:
+        raise CheckpointError(f"cannot read checkpoint {path} (damaged or truncated: {type(exc).__name__}: "
+                              f"{exc}); it cannot be resumed, start the run again") from None
+    if not isinstance(meta, dict) or not {"step", "n", "physics_hash"} <= set(meta):
+        raise CheckpointError(f"{path} is not a warpdem checkpoint (its metadata lacks step, n, physics_hash)")
+    return meta
 
 
 def load_checkpoint(sim, path) -> dict:
@@ -88,11 +98,19 @@ def load_checkpoint(sim, path) -> dict:
         )
     if meta["n"] != sim.n:
         raise CheckpointError(f"checkpoint {path} holds {meta['n']} particles, the simulation {sim.n}")
-    with np.load(path) as data:
-        for name, arr in _arrays(sim).items():
-            if name not in data:
-                raise CheckpointError(f"checkpoint {path} lacks '{name}' (statistics on now but off then?)")
-            arr.assign(wp.array(data[name], dtype=arr.dtype, device=sim.device))
+    try:
+        with np.load(path) as data:
+            for name, arr in _arrays(sim).items():
+                if name not in data:
+                    raise CheckpointError(f"checkpoint {path} lacks '{name}' (statistics on now but off then?)")
+                values = data[name]
+                if values.shape != tuple(arr.shape) + tuple(getattr(arr.dtype, "_shape_", ())):
+                    raise CheckpointError(f"checkpoint {path}: '{name}' has shape {values.shape}, "
+                                          f"the simulation's is {arr.shape}")
+                arr.assign(wp.array(values, dtype=arr.dtype, device=sim.device))
+    except _DAMAGED as exc:
+        raise CheckpointError(f"cannot read checkpoint {path} (damaged or truncated: {type(exc).__name__}); "
+                              f"it cannot be resumed, start the run again") from None
     sim._step = int(meta["step"])
     if sim.statistics is not None and meta.get("statistics"):
         sim.statistics.load_state_dict(meta["statistics"])

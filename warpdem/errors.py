@@ -25,3 +25,13 @@ class ContactCapacityError(SimulationError):
         self.particle = particle
         self.needed = needed
         self.capacity = capacity
+
+
+class MissingExtraError(WarpdemError, ImportError):
+    """An optional dependency is not installed; the message names the pip extra that brings it."""
+
+    def __init__(self, what: str, package: str, extra: str):
+        super().__init__(f"{what} needs {package}, which is not installed: "
+                         f"python3 -m pip install 'warpdem[{extra}]'")
+        self.package = package
+        self.extra = extra

@@ -21,12 +21,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import MissingExtraError
+
 
 def _pyvista():
+    """pyvista, off screen, with VTK's log on stderr limited to errors.
+
+    Without a display VTK logs "bad X server connection" at every render window although
+    off-screen rendering works; only errors are worth a user's attention.
+    """
     try:
         import pyvista as pv
-    except ImportError as exc:  # pragma: no cover - exercised only without the extra
-        raise ImportError("rendering needs pyvista: pip install 'warpdem[render]'") from exc
+        from vtkmodules.vtkCommonCore import vtkLogger
+    except ImportError:
+        raise MissingExtraError("rendering", "pyvista", "render") from None
+    vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_ERROR)
     pv.OFF_SCREEN = True
     return pv
 
