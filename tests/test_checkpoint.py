@@ -61,3 +61,55 @@ def test_resume_with_changed_physics_is_refused(tmp_path):
     with pytest.raises(CheckpointError, match="different physics config"):
         load_checkpoint(warpdem.Simulation(changed, device="cpu"), tmp_path / "c.npz")
     assert not (tmp_path / "c.npz.tmp").exists()
+
+
+class _Killed(BaseException):
+    """Stands for a SIGKILL: nothing after it runs."""
+
+
+def test_trajectory_is_never_ahead_of_the_checkpoint(tmp_path, monkeypatch):
+    """A kill while checkpoint.npz.tmp is being written leaves trajectory.h5md at (or before) the
+    previous checkpoint, never ahead of it; resume then reproduces the uninterrupted run."""
+    import yaml
+    from pathlib import Path
+
+    from warpdem import driver
+    from warpdem.checkpoint import read_meta
+    from warpdem.config import load_mapping
+    from warpdem.h5md import Trajectory
+
+    mapping = load_mapping(Path(__file__).resolve().parents[1] / "configs" / "quickstart.yaml")
+    mapping["vibration"] = {"gamma": 2.5, "frequency": 400.0}
+    mapping["particles"]["layers"] = [{"diameter": D, "count": 2, "species": 0}]
+    mapping["time"] = {"cycles": 0.75}
+    mapping["output"] = {"snapshots_per_cycle": 8, "observables_per_cycle": 16, "checkpoint_every_cycles": 0.25}
+    config = warpdem.SimulationConfig.from_mapping(yaml.safe_load(yaml.safe_dump(mapping)))
+
+    reference = driver.Run(config, tmp_path / "reference", device="cpu", quiet=True)
+    reference.execute()
+
+    real_save, saved = driver.save_checkpoint, []
+
+    def save_then_die(sim, path, **kwargs):
+        if len(saved) == 1:  # the second checkpoint: killed while the temporary file is being written
+            Path(str(path) + ".tmp").write_bytes(b"partial npz")
+            raise _Killed
+        saved.append(sim.steps)
+        return real_save(sim, path, **kwargs)
+
+    monkeypatch.setattr(driver, "save_checkpoint", save_then_die)
+    with pytest.raises(_Killed):
+        driver.Run(config, tmp_path / "killed", device="cpu", quiet=True).execute()
+    monkeypatch.setattr(driver, "save_checkpoint", real_save)
+    killed = tmp_path / "killed"
+    assert (killed / "checkpoint.npz.tmp").exists()
+    checkpoint_step = read_meta(killed / "checkpoint.npz")["step"]
+    assert checkpoint_step == saved[0] > 0
+    with Trajectory(killed) as traj:  # complete, and not ahead of the checkpoint
+        assert traj.n_frames >= 2 and traj.step.max() <= checkpoint_step
+        assert np.all(np.isfinite(traj.positions[traj.n_frames - 1]))
+    driver.Run.resume(killed, device="cpu", quiet=True).execute()
+    with Trajectory(killed) as a, Trajectory(tmp_path / "reference") as b:
+        np.testing.assert_array_equal(a.step, b.step)
+        for k in range(b.n_frames):
+            np.testing.assert_array_equal(a.positions[k], b.positions[k])

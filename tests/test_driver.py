@@ -40,23 +40,23 @@ def finished_run(tmp_path_factory):
 
 
 def test_h5md_layout_and_units(finished_run):
-    with h5py.File(finished_run / "trajectory.h5") as f:
+    with h5py.File(finished_run / "trajectory.h5md") as f:
         assert list(f["h5md"].attrs["version"]) == [1, 1]
         assert f["h5md/creator"].attrs["name"] == "warpdem"
         pos = f["particles/all/position"]
         n = f["particles/all/diameter"].shape[0]
         assert pos["value"].shape == (len(pos["step"]), n, 3)
-        assert pos["value"].attrs["unit"] == "m" and pos["time"].attrs["unit"] == "s"
-        assert f["particles/all/diameter"].attrs["unit"] == "m"
+        assert pos["value"].attrs["unit"] == "nm" and pos["time"].attrs["unit"] == "s"  # nm: MDAnalysis reads it
+        assert f["particles/all/diameter"].attrs["unit"] == "nm"
         assert list(f["particles/all/box"].attrs["boundary"]) == [b"periodic", b"periodic", b"none"]
-        np.testing.assert_allclose(f["particles/all/box/edges"][()], [1.6e-3, 1.6e-3, 6e-3])
+        np.testing.assert_allclose(f["particles/all/box/edges/value"][-1], [1.6e6, 1.6e6, 6e6])  # [nm]
         # frames: 4 phases a cycle for 3 cycles plus t = 0, plus landings; steps strictly increase
         steps = pos["step"][()]
-        kind = f["particles/all/frame_kind/value"][()]
+        kind = f["observables/frame_kind/value"][()]
         assert np.all(np.diff(steps) > 0)
         assert np.count_nonzero(kind == 0) == 1 + 4 * 3
         z = pos["value"][-1, :, 2]
-        assert np.all(np.isfinite(z)) and 0 < z.min() and z.max() < 6e-3
+        assert np.all(np.isfinite(z)) and 0 < z.min() and z.max() < 6e6  # [nm]
         obs = f["observables"]
         assert obs["com_height/value"].attrs["unit"] == "m"
         assert len(obs["com_height/value"]) == 1 + 16 * 3
@@ -68,13 +68,13 @@ def test_h5md_layout_and_units(finished_run):
 
 def test_landing_snapshots_once_per_cycle_at_first_floor_contact(finished_run):
     """The layer flies for most of a cycle and lands; a frame is taken at the first contact."""
-    with h5py.File(finished_run / "trajectory.h5") as f:
-        kind = f["particles/all/frame_kind/value"][()]
+    with h5py.File(finished_run / "trajectory.h5md") as f:
+        kind = f["observables/frame_kind/value"][()]
         time_ = f["particles/all/position/time"][()]
         obs_t = f["observables/floor_clearance/time"][()]
         clearance = f["observables/floor_clearance/value"][()]
-        landing_z = f["particles/all/position/value"][np.flatnonzero(kind == 1), :, 2]
-        d = f["particles/all/diameter"][()]
+        landing_z = 1e-9 * f["particles/all/position/value"][np.flatnonzero(kind == 1), :, 2]  # nm -> m
+        d = 1e-9 * f["particles/all/diameter"][()]
     landings = np.flatnonzero(kind == 1)
     cycle = time_[landings] * 400.0
     assert 2 <= len(landings) <= 3 and np.all(np.diff(cycle) > 0.5), cycle  # measured: 0.90, 2.35, 2.85
@@ -98,11 +98,11 @@ def test_resume_after_sigkill_equals_uninterrupted(tmp_path, finished_run):
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     assert proc.returncode == -signal.SIGKILL
-    with h5py.File(out / "trajectory.h5") as f:  # complete and readable after the kill
+    with h5py.File(out / "trajectory.h5md") as f:  # complete and readable after the kill
         assert f["particles/all/position/value"].shape[0] >= 1
     assert main(["run", "--resume", str(out), "--quiet"]) == 0
-    with h5py.File(out / "trajectory.h5") as a, h5py.File(finished_run / "trajectory.h5") as b:
-        for key in ("particles/all/position/step", "particles/all/frame_kind/value"):
+    with h5py.File(out / "trajectory.h5md") as a, h5py.File(finished_run / "trajectory.h5md") as b:
+        for key in ("particles/all/position/step", "observables/frame_kind/value"):
             np.testing.assert_array_equal(a[key][()], b[key][()])
         np.testing.assert_array_equal(a["particles/all/position/value"][()], b["particles/all/position/value"][()])
         np.testing.assert_array_equal(a["observables/com_height/value"][()], b["observables/com_height/value"][()])
@@ -143,8 +143,8 @@ def test_analyze_writes_one_row_per_landing_with_units(finished_run):
 
     assert main(["analyze", str(finished_run)]) == 0
     out = finished_run / "analysis"
-    with h5py.File(finished_run / "trajectory.h5") as f:
-        landings = int(np.count_nonzero(f["particles/all/frame_kind/value"][()] == 1))
+    with h5py.File(finished_run / "trajectory.h5md") as f:
+        landings = int(np.count_nonzero(f["observables/frame_kind/value"][()] == 1))
     with open(out / "landings.csv") as fh:
         rows = list(csv.reader(fh))
     assert rows[0][:5] == ["step [1]", "time [s]", "cycle [1]", "phase [1]", "wavelength [m]"]
@@ -175,7 +175,7 @@ def test_statistics_series_continue_across_resume(tmp_path):
     assert main(["run", str(cfg), "--out", str(out), "--quiet", "--set", "statistics=true",
                  "--set", "time.cycles=1.0"]) == 0
     assert main(["run", "--resume", str(out), "--quiet", "--set", "time.cycles=1.5"]) == 0
-    with h5py.File(out / "trajectory.h5") as f:
+    with h5py.File(out / "trajectory.h5md") as f:
         st = f["observables/statistics"]
         steps = st["energy_residual/step"][()]
         work = st["cumulative_input_work/value"][()]

@@ -1,5 +1,5 @@
 """Command line: ``warpdem run CONFIG``, ``run --resume DIR``, ``check CONFIG``, ``analyze RUN_DIR``,
-``render RUN_DIR``, ``report RUN_DIR``, ``bench``.
+``render RUN_DIR``, ``report RUN_DIR``, ``export RUN_DIR``, ``bench``.
 
 Exit status: 0 success, 1 simulation or checkpoint error, 2 usage or configuration error.
 Errors are one line on stderr; ``--debug`` shows the traceback.
@@ -42,6 +42,9 @@ def _parser():
     report = sub.add_parser("report", help="self-contained HTML + Markdown report of a run folder")
     report.add_argument("run_dir")
     report.add_argument("--pixels", type=int, default=600)
+    export = sub.add_parser("export", help="self-contained copy of a run's trajectory (H5MD + XDMF), no frames/ needed")
+    export.add_argument("run_dir")
+    export.add_argument("--out", default=None, help="output folder (default: RUN_DIR/export)")
     sub.add_parser("bench", help="throughput benchmark (see warpdem-bench --help)", add_help=False)
     return p
 
@@ -67,6 +70,11 @@ def main(argv=None) -> int:
             from .report import write_report
 
             print(f"report written: {write_report(args.run_dir, pixels=args.pixels)}")
+            return 0
+        if args.command == "export":
+            from .export import export_run
+
+            print(f"exported: {export_run(args.run_dir, args.out)}")
             return 0
         if args.command == "analyze":
             from .analysis.run import analyze_run
@@ -109,29 +117,27 @@ def _run(args, parser):
         out = Path(args.out) if args.out else Path("runs") / config.name
         run = Run(config, out, device=args.device, quiet=args.quiet)
     folder = run.execute()
-    print(f"run finished: {folder}/trajectory.h5")
+    print(f"run finished: {run.writer.path}")
     return 0
 
 
 def _render(args):
-    import h5py
     import numpy as np
 
+    from .h5md import Trajectory
     from .render import FrameRenderer
 
     run_dir = Path(args.run_dir)
     out = run_dir / "renders"
     out.mkdir(exist_ok=True)
-    with h5py.File(run_dir / "trajectory.h5", "r") as f:
-        group = f["particles/all"]
-        kind = group["frame_kind/value"][()]
+    with Trajectory(run_dir) as traj:
+        kind = traj.kind
         frames = {"landing": np.flatnonzero(kind == 1), "phase": np.flatnonzero(kind == 0),
                   "all": np.arange(len(kind)), "last": np.arange(len(kind))[-1:]}[args.frames]
-        d = group["diameter"][()]
-        edges = group["box/edges"][()]
+        d, edges = traj.diameter, traj.edges
         renderer = FrameRenderer(pixels=args.pixels)
         for k in frames:
-            x = group["position/value"][k].astype(np.float64)
+            x = traj.positions[k]
             for view in args.view:
                 path = out / f"frame_{k:05d}_{view}.png"
                 renderer.render(x, d, edges, view=view, path=path)

@@ -1,7 +1,7 @@
 """Run driver: one config, one run folder, resumable.
 
-The run folder holds ``config.yaml`` (fully resolved), ``log.txt``, ``trajectory.h5`` (H5MD,
-see :mod:`warpdem.h5md`), ``frames/`` (its segments) and ``checkpoint.npz``. Events, in
+The run folder holds ``config.yaml`` (fully resolved), ``log.txt``, ``trajectory.h5md`` (H5MD,
+see :mod:`warpdem.h5md`; ``trajectory.xdmf`` for ParaView), ``frames/`` (its segments) and ``checkpoint.npz``. Events, in
 steps of the vibration clock:
 
 - phase snapshots: ``output.snapshots_per_cycle`` frames at phases j / P of every
@@ -17,7 +17,7 @@ steps of the vibration clock:
   bottom), floor contacts, and (with
   ``statistics: true``) the collision and energy series of :mod:`warpdem.stats`;
 - checkpoints every ``output.checkpoint_every_cycles`` cycles and at the end; each one also
-  publishes the frames and observables so far in ``trajectory.h5``.
+  publishes the frames and observables so far in ``trajectory.h5md``.
 """
 
 from __future__ import annotations
@@ -230,12 +230,15 @@ class Run:
         return self.run_dir
 
     def checkpoint(self):
-        self.writer.commit(self._observable_arrays())
+        # segment closed before the checkpoint, trajectory published after it: the published
+        # trajectory is never ahead of checkpoint.npz (docs/output.md, crash safety)
+        self.writer.close_segment()
         extra = {"segments": len(self.writer.segments), "observables": self.observables,
                  "detector": self.detector.state_dict()}
         if self.recorder is not None:
             extra["statistics_rows"] = self.recorder.rows
         save_checkpoint(self.sim, self.run_dir / "checkpoint.npz", extra=_jsonable(extra))
+        self.writer.publish(self._observable_arrays())
 
     # ---------------------------------------------------------------- pieces
     def _schedules(self):

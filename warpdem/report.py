@@ -18,6 +18,8 @@ import h5py
 import numpy as np
 import yaml
 
+from .h5md import Trajectory, trajectory_path
+
 
 def _plots(run_dir: Path, out: Path, analysis: dict) -> list[tuple[str, Path]]:
     import matplotlib
@@ -26,7 +28,7 @@ def _plots(run_dir: Path, out: Path, analysis: dict) -> list[tuple[str, Path]]:
     import matplotlib.pyplot as plt
 
     figures = []
-    with h5py.File(run_dir / "trajectory.h5", "r") as f:
+    with h5py.File(trajectory_path(run_dir), "r") as f:  # observables only: SI in either layout
         obs = f["observables"]
         t = obs["com_height/time"][()]
         fig, ax = plt.subplots(figsize=(7, 3.2))
@@ -79,6 +81,11 @@ def _plots(run_dir: Path, out: Path, analysis: dict) -> list[tuple[str, Path]]:
     return figures
 
 
+def _num(value):
+    """summary.json writes NaN as null (strict JSON)."""
+    return "-" if value is None else f"{value:.3f}"
+
+
 def _save(fig, path):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -91,14 +98,13 @@ def _save(fig, path):
 def _renders(run_dir: Path, out: Path, pixels: int) -> list[tuple[str, Path]]:
     from .render import FrameRenderer
 
-    with h5py.File(run_dir / "trajectory.h5", "r") as f:
-        g = f["particles/all"]
-        kind = g["frame_kind/value"][()]
+    with Trajectory(run_dir) as traj:
+        kind = traj.kind
         landings = np.flatnonzero(kind == 1)
         k = int(landings[-1]) if len(landings) else len(kind) - 1
-        x = g["position/value"][k].astype(np.float64)
-        t = float(g["position/time"][k])
-        d, edges = g["diameter"][()], g["box/edges"][()]
+        x = traj.positions[k]
+        t = float(traj.time[k])
+        d, edges = traj.diameter, traj.edges
     renderer = FrameRenderer(pixels=pixels)
     what = "landing" if len(landings) else "frame"
     items = []
@@ -141,7 +147,8 @@ def write_report(run_dir, *, pixels=600) -> Path:
     temporal = summary.get("temporal_response_by_phase") or {}
     if temporal:
         md += ["", "## Temporal response (phase frames)", "", "| phase | lag 1 | lag 2 | lag 4 | label |", "|---|---|---|---|---|"]
-        md += [f"| {p} | {v['lag1']:.3f} | {v['lag2']:.3f} | {v['lag4']:.3f} | {v['label']} |" for p, v in temporal.items()]
+        md += [f"| {p} | {_num(v['lag1'])} | {_num(v['lag2'])} | {_num(v['lag4'])} | {v['label']} |"
+               for p, v in temporal.items()]
     (out / "report.md").write_text("\n".join(md) + "\n")
     page = ("<!doctype html><html><head><meta charset='utf-8'><title>warpdem report</title>"
             "<style>body{font-family:sans-serif;max-width:900px;margin:auto} img{max-width:100%}"

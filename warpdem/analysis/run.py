@@ -14,7 +14,6 @@
 from __future__ import annotations
 
 import csv
-import json
 import math
 import warnings
 from collections import Counter
@@ -23,6 +22,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from .. import jsonio
+from ..h5md import Trajectory
 from .amplitude import vertical_amplitude
 from .heightfield import height_field
 from .network import find_nodes, network_metrics
@@ -41,25 +42,24 @@ COLUMNS = [
 
 
 def _read(run_dir: Path):
-    f = h5py.File(run_dir / "trajectory.h5", "r")
-    group = f["particles/all"]
+    f = Trajectory(run_dir)  # either layout, SI units; one-line error for a copy without frames/
     info = {
-        "diameter": group["diameter"][()],
-        "species": group["species"][()],
-        "edges": group["box/edges"][()],
-        "periodic": tuple(b == b"periodic" for b in group["box"].attrs["boundary"][:2]),
-        "step": group["position/step"][()],
-        "time": group["position/time"][()],
-        "kind": group["frame_kind/value"][()],
-        "phase": group["frame_phase/value"][()],
+        "diameter": f.diameter,
+        "species": f.species,
+        "edges": f.edges,
+        "periodic": f.periodic[:2],
+        "step": f.step,
+        "time": f.time,
+        "kind": f.kind,
+        "phase": f.phase,
     }
-    return f, group["position/value"], info
+    return f, f.positions, info
 
 
 def _frequency(f):
     import yaml
 
-    cfg = yaml.safe_load(f["parameters"].attrs["config_yaml"])
+    cfg = yaml.safe_load(f.config_yaml)
     return float(cfg["vibration"]["frequency"])
 
 
@@ -139,7 +139,7 @@ def analyze_run(run_dir, *, resolution=None, frames="landing") -> Path:
         "median": medians,
         "units": dict(COLUMNS), "temporal_response_by_phase": temporal,
     }
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    (out / "summary.json").write_text(jsonio.dumps(summary, indent=2))  # NaN -> null: strict JSON
     return out
 
 

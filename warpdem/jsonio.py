@@ -1,0 +1,32 @@
+"""Strict JSON for files other tools read: NaN and infinities become null, numpy scalars plain numbers.
+
+Python's ``json`` writes bare ``NaN``/``Infinity``, which is not JSON (``JSON.parse`` and most
+parsers reject it). :func:`dumps` converts first and then serialises with ``allow_nan=False``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+
+
+def jsonable(obj):
+    """``obj`` with non-finite floats replaced by None and numpy values by Python ones."""
+    if isinstance(obj, dict):
+        return {str(k) if isinstance(k, np.generic) else k: jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def dumps(obj, **kwargs) -> str:
+    """Strict JSON text of ``obj`` (see the module docstring)."""
+    return json.dumps(jsonable(obj), allow_nan=False, **kwargs)
