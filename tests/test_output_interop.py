@@ -218,3 +218,29 @@ def test_xdmf_of_a_copy_without_frames_fails_on_the_missing_segment(run, tmp_pat
     with meshio.xdmf.TimeSeriesReader(tmp_path / "trajectory.xdmf") as reader:
         with pytest.raises(OSError, match="segment_0000"):
             reader.read_points_cells()
+
+
+def test_velocities_switched_on_at_resume_leave_earlier_frames_nan_and_a_valid_xdmf(tmp_path, rng):
+    meshio = pytest.importorskip("meshio")
+    common = dict(diameter=np.full(4, 1.6e-4), species=np.zeros(4), box_edges=EDGES, periodic=(True, True, False),
+                  config_yaml="name: t\n")
+    first = TrajectoryWriter(tmp_path, velocities=False, **common)
+    x = rng.uniform(1e-4, 1e-3, (3, 4, 3))
+    v = rng.normal(0, 0.01, (4, 3))
+    for k in range(2):
+        first.write_frame(step=k, time=1e-3 * k, kind=0, phase=0.0, position=x[k])
+    first.commit({})
+    resumed = TrajectoryWriter(tmp_path, velocities=True, **common)
+    resumed.discard_uncommitted(1)
+    resumed.write_frame(step=2, time=2e-3, kind=1, phase=0.5, position=x[2], velocity=v, angular_velocity=v)
+    resumed.commit({})
+    with Trajectory(tmp_path) as traj:
+        assert traj.fields == ["position", "velocity", "angular_velocity"] and traj.n_frames == 3
+        assert np.all(np.isnan(traj.frame(0, "velocity")))
+        np.testing.assert_allclose(traj.frame(2, "velocity"), v, rtol=1e-6)
+        np.testing.assert_allclose(traj.positions[1], x[1], rtol=1e-6)
+    with meshio.xdmf.TimeSeriesReader(tmp_path / "trajectory.xdmf") as reader:
+        reader.read_points_cells()
+        assert reader.num_steps == 3
+        assert "velocity" not in reader.read_data(0)[1]
+        np.testing.assert_allclose(reader.read_data(2)[1]["velocity"], v, rtol=1e-6)

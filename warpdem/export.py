@@ -39,7 +39,7 @@ def export_run(run_dir, out=None, *, compression="gzip") -> Path:
             group = dst.create_group(f"frames/{field}")
             group.attrs["unit"] = FRAME_FIELDS[field]
             refs = []
-            for k in range(src.n_frames):
+            for k in range(src.n_frames):  # a frame without this field (see h5md.publish) is exported as NaN
                 name = f"frames/{field}/{k:06d}"
                 data = src.frame(k, field) * _TO_FILE.get(field, 1.0)
                 dst.create_dataset(name, data=data.astype(np.float32), compression=compression)

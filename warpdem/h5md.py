@@ -132,7 +132,7 @@ class TrajectoryWriter:
         for field in self.fields:
             f.create_group(field).attrs["unit"] = FRAME_FIELDS[field]
         self._active = f
-        self._active_meta = {"file": name, "step": [], "time": [], "kind": [], "phase": []}
+        self._active_meta = {"file": name, "fields": list(self.fields), "step": [], "time": [], "kind": [], "phase": []}
 
     # ------------------------------------------------------------ commit
     def close_segment(self):
@@ -153,8 +153,9 @@ class TrajectoryWriter:
 
         ``observables``: name -> (step array, time array, value array, unit).
         """
-        sources = {field: [(f"frames/{seg['file']}", f"{field}/{j:06d}") for seg in self.segments
-                           for j in range(seg["frames"])] for field in self.fields}
+        # a segment written before output.velocities was switched on (resume) lacks velocities: None
+        sources = {field: [(f"frames/{seg['file']}", f"{field}/{j:06d}") if field in seg.get("fields", FRAME_FIELDS)
+                           else None for seg in self.segments for j in range(seg["frames"])] for field in self.fields}
         frames = _frame_table(self.segments)
         tmp = self.path.with_name(self.path.name + ".tmp")
         with h5py.File(tmp, "w") as f:
@@ -191,7 +192,8 @@ class TrajectoryWriter:
             tmp = path.with_name(path.name + ".tmp")
             with h5py.File(path, "r") as old, h5py.File(tmp, "w") as new:
                 new.attrs["format"] = SEGMENT_FORMAT
-                for field in self.fields:
+                seg["fields"] = [field for field in FRAME_FIELDS if field in old]
+                for field in seg["fields"]:
                     group = new.create_group(field)
                     group.attrs["unit"] = FRAME_FIELDS[field]
                     data = old[field][()]
@@ -224,7 +226,8 @@ def write_master(f, *, n, diameter, species, box_edges, periodic, config_yaml, f
     """Write the layout-2 H5MD structure into the open file ``f``.
 
     ``diameter``, ``box_edges`` [m]; ``frames``: step, time, kind, phase arrays (T,);
-    ``sources``: field -> T (file, dataset) pairs of (N, 3) frame datasets, file "." for this file.
+    ``sources``: field -> T (file, dataset) pairs of (N, 3) frame datasets, file "." for this file
+    (None: the frame lacks this field, read as NaN).
     """
     f.attrs["warpdem_layout"] = LAYOUT_VERSION
     h5md = f.create_group("h5md")
@@ -246,8 +249,9 @@ def write_master(f, *, n, diameter, species, box_edges, periodic, config_yaml, f
         else:
             _link_step_time(g, position)
         layout = h5py.VirtualLayout(shape=(total, n, 3), dtype=np.float32)
-        for k, (file, name) in enumerate(refs):
-            layout[k] = h5py.VirtualSource(file, name, shape=(n, 3))
+        for k, ref in enumerate(refs):
+            if ref is not None:
+                layout[k] = h5py.VirtualSource(ref[0], ref[1], shape=(n, 3))
         g.create_virtual_dataset("value", layout, fillvalue=np.nan).attrs["unit"] = FRAME_FIELDS[field]
     box = group.create_group("box")
     box.attrs["dimension"] = 3

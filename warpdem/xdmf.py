@@ -48,7 +48,7 @@ def xdmf_text(*, n, times, sources, master) -> str:
         for name, kind, item in static:
             lines.append(f'<Attribute Name="{name}" AttributeType="{kind}" Center="Node">{item}</Attribute>')
         for field, kind in FIELD_ATTRIBUTES.items():
-            if field in sources:
+            if field in sources and sources[field][k] is not None:
                 lines.append(f'<Attribute Name="{field}" AttributeType="{kind}" Center="Node">'
                              f'{_item(f"{n} 3", ref(*sources[field][k]))}</Attribute>')
         lines.append("</Grid>")
