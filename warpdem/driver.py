@@ -1,8 +1,8 @@
 """Run driver: one config, one run folder, resumable.
 
 The run folder holds ``config.yaml`` (fully resolved), ``log.txt``, ``trajectory.h5md`` (H5MD,
-see :mod:`warpdem.h5md`; ``trajectory.xdmf`` for ParaView), ``frames/`` (its segments) and ``checkpoint.npz``. Events, in
-steps of the vibration clock:
+see :mod:`warpdem.h5md`; ``trajectory.xdmf`` for ParaView), ``frames/`` (their segments) and
+``checkpoint.npz``. Events, in steps of the vibration clock:
 
 - phase snapshots: ``output.snapshots_per_cycle`` frames at phases j / P of every
   ``output.snapshot_every_cycles``-th cycle, at step round((c + j/P) T / dt);
