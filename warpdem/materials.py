@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 NORMAL_MODELS = {"hysteretic": 0, "spring_dashpot": 1}
 
 
@@ -99,3 +101,62 @@ def shortest_contact_duration(diameters, particle: Material, wall: Material) -> 
         contact_duration(m_min, wall_loading_stiffness(d_min, particle, wall)),
     ]
     return min(candidates)
+
+
+#: Smallest restitution of the hysteretic law whose unloading branch (K_u = K_l / e^2) the
+#: default step dt_fraction x t_c resolves as validated (docs/model.md, time-step table).
+RESOLVED_RESTITUTION = 0.5
+
+
+def unloading_time_factor(*interactions: Interaction) -> float:
+    """Factor (<= 1) [-] on the loading-branch contact time t_c for sizing the automatic step.
+
+    The hysteretic unloading branch is stiffer than loading by 1/e^2 (its half period is e t_c).
+    The default dt_fraction is validated down to e = 0.5; below, the step shrinks by
+    e / 0.5 so that omega_u dt stays at its e = 0.5 value. Spring-dashpot interactions: 1.
+    """
+    es = [i.restitution for i in interactions if i.model == "hysteretic"]
+    return min([1.0] + [e / RESOLVED_RESTITUTION for e in es])
+
+
+def hysteretic_restitution(e: float, floor: float = 1.0e-3) -> float:
+    """Restitution [-] of an isolated collision under the hysteretic law, unloading floor included.
+
+    Loading to S_max along K_l, unloading along K_u = K_l / e^2 down to the floor line
+    floor K_l S, which it meets at S_m = S_max (1 - e^2) / (1 - floor e^2), then along that line
+    to S = 0: e_law^2 = e^2 (1 - (floor S_m/S_max)^2) + floor (S_m/S_max)^2. Equals e to 2e-5
+    for e = 0.9, but 0.0332 for e = 0.01: the floor branch returns more energy than K_u does.
+    """
+    s_m = (1.0 - e * e) / (1.0 - floor * e * e)
+    return math.sqrt(e * e * (1.0 - (floor * s_m) ** 2) + floor * s_m * s_m)
+
+
+#: Initial-overlap tolerance [-] (fraction of the radius) when gravity sets no larger scale.
+ROUND_OFF_OVERLAP = 1.0e-6
+
+
+def resting_overlap_bound(diameters, particle: Material, wall: Material, gravity: float) -> float:
+    """Largest overlap [m] a contact of this particle set can hold at rest under gravity [m/s^2].
+
+    At rest the floor forces add up to the set's weight W, so no floor contact carries more;
+    a suddenly loaded spring overshoots to twice its static load, and the softest contact
+    (smallest with smallest, or smallest against a wall) deflects most: 2 W / K_l,min.
+    """
+    d = np.asarray(diameters, dtype=float).reshape(-1)
+    weight = float(np.sum(sphere_mass(d, particle.density))) * abs(gravity)
+    d_min = float(d.min())
+    k_min = min(particle_stiffness(d_min, particle) / 2.0, wall_loading_stiffness(d_min, particle, wall))
+    return 2.0 * weight / k_min
+
+
+def default_overlap_tolerance(diameters, particle: Material, wall: Material, gravity: float) -> float:
+    """Initial-overlap tolerance [-] of ``Simulation.from_particles``, as a fraction of the smallest radius.
+
+    The resting-overlap bound above over the smallest radius (so a settled bed passes), never
+    below ROUND_OFF_OVERLAP. Diameters that are not finite and positive are left to the validator.
+    """
+    d = np.asarray(diameters, dtype=float).reshape(-1)
+    d = d[np.isfinite(d) & (d > 0)]
+    if d.size == 0:
+        return ROUND_OFF_OVERLAP
+    return max(ROUND_OFF_OVERLAP, resting_overlap_bound(d, particle, wall, gravity) / (0.5 * float(d.min())))

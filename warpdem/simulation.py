@@ -38,9 +38,11 @@ from .kernels.state import Box as BoxStruct
 from .kernels.state import Particles, Walls
 from .materials import (
     NORMAL_MODELS,
+    default_overlap_tolerance,
     particle_stiffness,
     shortest_contact_duration,
     sphere_mass,
+    unloading_time_factor,
     wall_loading_stiffness,
 )
 from .neighbors import NeighborList, allocate_contact_table, contact_table_bytes, estimate_capacity
@@ -114,7 +116,7 @@ class Simulation:
         angular_velocities=None,
         species=None,
         device=None,
-        overlap_tolerance=1e-6,
+        overlap_tolerance=None,
         use_graph=True,
         statistics=False,
     ) -> "Simulation":
@@ -128,9 +130,14 @@ class Simulation:
             angular_velocities: [rad/s], shape (N, 3); default 0.
             species: integer labels, shape (N,); default 0.
             overlap_tolerance: largest initial overlap accepted, as a fraction of the
-                pair's mean diameter (particle-particle) or of the radius (walls).
+                pair's mean diameter (particle-particle) or of the radius (walls); default:
+                the resting overlap under the set's weight (``materials.default_overlap_tolerance``),
+                so a settled state round-trips.
         """
         cfg = config if isinstance(config, SimulationConfig) else SimulationConfig.from_mapping(config)
+        if overlap_tolerance is None:
+            overlap_tolerance = default_overlap_tolerance(diameters, cfg.particle_material, cfg.wall_material,
+                                                          cfg.gravity)
         particles = validate_particles(
             cfg,
             positions=positions,
@@ -186,7 +193,9 @@ class Simulation:
         self._wall_normals = normals
 
         self.contact_time = shortest_contact_duration(diameters, cfg.particle_material, cfg.wall_material)
-        self.dt = cfg.time.dt if cfg.time.dt is not None else cfg.time.dt_fraction * self.contact_time
+        # automatic step: shortened for hysteretic e < 0.5, whose unloading branch is stiffer by 1/e^2
+        unload = unloading_time_factor(cfg.particle_particle, cfg.particle_wall)
+        self.dt = cfg.time.dt if cfg.time.dt is not None else cfg.time.dt_fraction * self.contact_time * unload
         self.skin = cfg.neighbors.skin if cfg.neighbors.skin is not None else 0.2 * float(np.min(diameters))
         capacity = cfg.neighbors.capacity or estimate_capacity(diameters, self.skin)
         check_table_size(n, capacity)
