@@ -16,6 +16,8 @@ from warpdem.config import load_mapping
 from warpdem.h5md import Trajectory, TrajectoryError, TrajectoryWriter
 
 ROOT = Path(__file__).resolve().parents[1]
+# MDAnalysis warns that a topology-free universe has no types or masses to guess: expected here
+pytestmark = pytest.mark.filterwarnings("ignore:there is no reference attributes:UserWarning")
 EDGES = [1.6e-3, 1.6e-3, 6e-3]  # the quickstart cell [m]
 
 
