@@ -4,7 +4,8 @@ frozen dataclasses whose fields carry SI units. See docs/analysis.md for the def
 from .amplitude import VerticalAmplitude, vertical_amplitude
 from .heightfield import HeightField, height_field, height_field_from_image
 from .network import NetworkMetrics, find_nodes, network_metrics
-from .segregation import SegregationProfile, lacey_index, segregation_profile
+from .pattern import PatternResult, analyze_field
+from .segregation import SegregationProfile, lacey_index, lacey_index_auto, segregation_profile
 from .spectrum import SpectrumResult, radial_spectrum
 from .symmetry import SymmetryResult, symmetry
 from .temporal import TemporalResponse, temporal_response
@@ -13,5 +14,5 @@ __all__ = [
     "HeightField", "height_field", "height_field_from_image", "SpectrumResult", "radial_spectrum",
     "SymmetryResult", "symmetry", "TemporalResponse", "temporal_response", "SegregationProfile",
     "segregation_profile", "lacey_index", "VerticalAmplitude", "vertical_amplitude", "NetworkMetrics",
-    "find_nodes", "network_metrics",
+    "find_nodes", "network_metrics", "PatternResult", "analyze_field", "lacey_index_auto",
 ]

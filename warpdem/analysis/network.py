@@ -11,7 +11,8 @@ diagonal neighbours of a square lattice do not count). Measured:
   node with k lines has k angles); ``total_angles``, ``mean_angle`` [deg] and their distribution;
 - coordination: the number of lines at each of those nodes, the real-space check beside the
   spectral Q4/Q6 (4 for square peaks, 6 for the triangular lattice of hexagon peaks);
-- p: the network of cell-boundary vertices, where ridges meet. Voronoi vertices closer than
+- p: the network of cell-boundary vertices, where ridges meet (only vertices whose cells are
+  all complete: a vertex on an unbounded cell or one reaching out of the box has lost edges). Voronoi vertices closer than
   ``merge_tolerance`` x the median line length are merged first (four squares meeting at a corner
   give two nearly coincident vertices once noise is added); p of a vertex is the number of
   distinct cell edges leaving it, ``p_max`` the largest. Ideal lattices: triangular nodes
@@ -43,14 +44,42 @@ class NetworkMetrics:
     coordination: np.ndarray  # lines at each node with a complete cell (real-space symmetry check)
 
 
-def find_nodes(field: HeightField, *, min_separation: float, prominence: float = 0.0) -> np.ndarray:
-    """Local maxima [m] of the height field at least ``min_separation`` [m] apart, higher than
-    the field's mean by ``prominence`` x its standard deviation; tied neighbouring maxima are
-    one node at their centroid, also across periodic seams."""
-    size = max(3, int(round(min_separation / field.spacing[0])) | 1)
-    mode = "wrap" if all(field.periodic) else "nearest"
-    peaks = (field.z == ndimage.maximum_filter(field.z, size=size, mode=mode))
-    peaks &= field.z > field.z.mean() + prominence * field.z.std()
+def find_nodes(field: HeightField, *, min_separation: float, prominence: float = 0.0,
+               smooth: float | None = None) -> np.ndarray:
+    """Local maxima [m] of the (smoothed) height field, at least ``min_separation`` [m] apart.
+
+    A pixel is a node when it is the highest within a disk of radius ``min_separation`` around it
+    (so two maxima closer than that give one node) and higher than the smoothed field's mean by
+    ``prominence`` x its standard deviation; tied neighbouring maxima are one node at their
+    centroid, also across periodic seams, and a single-pixel maximum is placed at the vertex of
+    the parabola through it and its neighbours (sub-pixel); maxima on the outermost pixel of a walled axis are not
+    nodes (a slope cut by the wall). ``smooth`` [m]: standard deviation of the Gaussian
+    applied first (default ``min_separation / 4``: lambda/8 for the window radius lambda/2 that
+    ``analyze`` uses, which keeps surface noise from splitting peaks; 0: none).
+    """
+    if smooth is None:
+        smooth = 0.25 * min_separation
+    modes = ["wrap" if field.periodic[1] else "nearest", "wrap" if field.periodic[0] else "nearest"]
+    z = np.asarray(field.z, float)
+    if smooth > 0:
+        z = ndimage.gaussian_filter(z, sigma=(smooth / field.spacing[1], smooth / field.spacing[0]), mode=modes)
+    rx = max(1.0, min_separation / field.spacing[0])
+    ry = max(1.0, min_separation / field.spacing[1])
+    hx, hy = int(np.floor(rx)), int(np.floor(ry))
+    oy, ox = np.mgrid[-hy:hy + 1, -hx:hx + 1]
+    footprint = (ox / rx) ** 2 + (oy / ry) ** 2 <= 1.0 + 1e-9
+    # per-axis boundaries (wrap on periodic axes) by padding: scipy takes one mode for a disk
+    padded = np.pad(z, ((hy, hy), (0, 0)), mode="wrap" if field.periodic[1] else "edge")
+    padded = np.pad(padded, ((0, 0), (hx, hx)), mode="wrap" if field.periodic[0] else "edge")
+    local_max = ndimage.maximum_filter(padded, footprint=footprint, mode="nearest")[hy:hy + z.shape[0], hx:hx + z.shape[1]]
+    peaks = z == local_max
+    # on a walled axis a maximum on the outermost pixel is a slope cut by the wall (the peak lies
+    # beyond it, or is only half seen): not a node
+    if not field.periodic[0]:
+        peaks[:, [0, -1]] = False
+    if not field.periodic[1]:
+        peaks[[0, -1], :] = False
+    peaks &= z > z.mean() + prominence * z.std()
     labels, count = ndimage.label(peaks)  # tied neighbouring maxima form one node at their centroid
     if count == 0:
         return np.zeros((0, 2))
@@ -75,8 +104,23 @@ def find_nodes(field: HeightField, *, min_separation: float, prominence: float =
             px = np.where(px < nx / 2, px + nx, px)  # unwrap across the seam before averaging
         if field.periodic[1] and py.max() - py.min() > ny / 2:
             py = np.where(py < ny / 2, py + ny, py)
-        out.append((((px.mean() + 0.5) % nx) * field.spacing[0], ((py.mean() + 0.5) % ny) * field.spacing[1]))
+        cx, cy = px.mean(), py.mean()
+        if len(px) == 1:  # sub-pixel position: vertex of the parabola through the peak and its neighbours
+            cx += _vertex_offset(z, int(px[0]), int(py[0]), 1, field.periodic[0])
+            cy += _vertex_offset(z, int(px[0]), int(py[0]), 0, field.periodic[1])
+        out.append((((cx + 0.5) % nx) * field.spacing[0], ((cy + 0.5) % ny) * field.spacing[1]))
     return np.array(out)
+
+
+def _vertex_offset(z, ix, iy, axis, periodic):
+    n = z.shape[axis]
+    i = ix if axis == 1 else iy
+    if not periodic and (i == 0 or i == n - 1):
+        return 0.0
+    lo, hi = (i - 1) % n, (i + 1) % n
+    a, b, c = (z[iy, lo], z[iy, i], z[iy, hi]) if axis == 1 else (z[lo, ix], z[i, ix], z[hi, ix])
+    curvature = a - 2 * b + c
+    return float(np.clip(0.5 * (a - c) / curvature, -0.5, 0.5)) if curvature < 0 else 0.0
 
 
 def network_metrics(nodes, lengths, *, edge_tolerance=0.2, merge_tolerance=0.2, margin=None) -> NetworkMetrics:
@@ -100,9 +144,11 @@ def network_metrics(nodes, lengths, *, edge_tolerance=0.2, merge_tolerance=0.2, 
     # a node is interior when its cell is complete: bounded, every vertex inside the box
     complete = np.zeros(len(pts), dtype=bool)
     edges_per_cell = []
+    open_vertex = np.zeros(len(vor.vertices), dtype=bool)  # a vertex of an incomplete cell
     for i in range(len(pts)):
         region = vor.regions[vor.point_region[i]]
         if not region or -1 in region or not in_box(vor.vertices[region]).all():
+            open_vertex[[v for v in region if v >= 0]] = True
             continue
         complete[i] = True
         poly = vor.vertices[region]
@@ -153,7 +199,11 @@ def network_metrics(nodes, lengths, *, edge_tolerance=0.2, merge_tolerance=0.2, 
     centre = verts.copy()
     for r in np.flatnonzero(is_root):
         centre[r] = verts[root == r].mean(axis=0)
-    interior = is_root & (centre[:, 0] > margin) & (centre[:, 0] < lengths[0] - margin) & \
+    # a vertex touching an incomplete cell (unbounded, or reaching out of the box: the box edge
+    # or the last row of nodes of a walled box) has lost edges: not counted
+    touches_open = np.zeros(len(verts), dtype=bool)
+    np.logical_or.at(touches_open, root, open_vertex)
+    interior = is_root & ~touches_open & (centre[:, 0] > margin) & (centre[:, 0] < lengths[0] - margin) & \
         (centre[:, 1] > margin) & (centre[:, 1] < lengths[1] - margin)
     vertex_degree = degree[interior]
     return NetworkMetrics(

@@ -4,7 +4,9 @@
   frames by default; ``--frames phase`` gives phase-resolved rows) with time [s], cycle, drive
   phase / 2 pi, wavelength [m] (and its box-quantised value and uncertainty), vertical
   extension and surface peak-to-valley [m], Q2/Q4/Q6, symmetry label, network metrics
-  (nodes, total angles, mean angle [deg], complete cells, mean edges per cell, p_max);
+  (nodes, total angles, mean angle [deg], complete cells, mean edges per cell, p_max; NaN, with
+  the wavelength, for frames labelled flat or disordered), the label's significance and margin,
+  wavelengths across the box (``few_wavelengths`` = 1 below 5), the robust vertical amplitude;
 - ``analysis.h5`` group ``segregation`` (runs with several species): per landing frame the
   volume-fraction profiles, species centre-of-mass heights and the Lacey index;
 - ``summary.json``: medians over the landings, the temporal response of the phase frames
@@ -26,10 +28,9 @@ from .. import jsonio
 from ..h5md import Trajectory
 from .amplitude import vertical_amplitude
 from .heightfield import height_field
-from .network import find_nodes, network_metrics
-from .segregation import lacey_index, segregation_profile
-from .spectrum import radial_spectrum
-from .symmetry import symmetry
+from .pattern import analyze_field
+from .segregation import lacey_index_auto, segregation_profile
+from .symmetry import FLAT_RMS_D
 from .temporal import temporal_response
 
 COLUMNS = [
@@ -38,6 +39,10 @@ COLUMNS = [
     ("q4", "1"), ("q6", "1"), ("label", "-"), ("nodes", "1"), ("total_angles", "1"), ("mean_angle", "deg"),
     ("complete_cells", "1"), ("mean_edges_per_cell", "1"), ("p_max", "1"), ("node_coordination", "1"),
     ("lacey_index", "1"),
+    # robustness columns (docs/analysis.md): pattern significance, distance to the nearest label
+    # threshold, wavelengths across the box and the < 5 flag, the robust vertical amplitude
+    ("significance", "1"), ("label_margin", "1"), ("wavelengths_across", "1"), ("few_wavelengths", "1"),
+    ("vertical_extension_robust", "m"), ("peak_to_valley_robust", "m"),
 ]
 
 
@@ -67,29 +72,17 @@ def analyze_frame(position, info, resolution):
     d, s = info["diameter"], info["species"]
     lengths = info["edges"][:2]
     hf = height_field(position, d, lengths, resolution, periodic=info["periodic"])
-    spec = radial_spectrum(hf)
-    sym = symmetry(spec, rms=float(hf.z.std()), flat_rms=0.05 * float(np.min(d)))
+    # flat threshold 0.05 of the smallest diameter (as before); flat/disordered frames: NaN
+    # wavelength and network metrics, so that the medians skip them
+    pattern = analyze_field(hf, flat_rms=FLAT_RMS_D * float(np.min(d)), rms=float(hf.z.std()))
     amp = vertical_amplitude(position, d, hf)
-    row = {
-        "wavelength": spec.wavelength, "wavelength_quantised": spec.quantised_wavelength,
-        "wavelength_uncertainty": spec.uncertainty, "vertical_extension": amp.extension,
-        "peak_to_valley": amp.peak_to_valley, "q2": sym.q2, "q4": sym.q4, "q6": sym.q6, "label": sym.label,
-    }
-    nodes = find_nodes(hf, min_separation=0.5 * spec.wavelength, prominence=0.5) if math.isfinite(spec.wavelength) else []
-    if len(nodes) >= 4 and sym.label != "flat":
-        net = network_metrics(nodes, lengths)
-        row.update(nodes=len(nodes), total_angles=net.total_angles, mean_angle=net.mean_angle,
-                   complete_cells=net.complete_cells,
-                   mean_edges_per_cell=float(net.edges_per_cell.mean()) if net.complete_cells else float("nan"),
-                   p_max=net.p_max,
-                   node_coordination=float(np.median(net.coordination)) if len(net.coordination) else float("nan"))
-    else:
-        row.update(nodes=len(nodes), total_angles=0, mean_angle=float("nan"), complete_cells=0,
-                   mean_edges_per_cell=float("nan"), p_max=0, node_coordination=float("nan"))
+    row = pattern.row()
+    row.update(vertical_extension=amp.extension, peak_to_valley=amp.peak_to_valley,
+               vertical_extension_robust=amp.extension_robust, peak_to_valley_robust=amp.peak_to_valley_robust)
     seg = None
     if s.max() > 0:
         seg = segregation_profile(position, d, s, bins=20)
-        row["lacey_index"] = lacey_index(position, d, s, lengths, cells=(8, 8, 4))
+        row["lacey_index"] = lacey_index_auto(position, d, s, lengths)
     else:
         row["lacey_index"] = float("nan")
     return row, hf, seg

@@ -40,6 +40,29 @@ def segregation_profile(positions, diameters, species, *, bins=20, z_range=None)
     return SegregationProfile(z_edges=edges, fraction=fraction, com_height=com, com_ratio=ratio)
 
 
+def lacey_index_auto(positions, diameters, species, lengths, *, reference=0, offsets=8, per_cell=8) -> float:
+    """Lacey index on a grid chosen from the layer, not aligned with it by chance.
+
+    Vertical cells one largest diameter thick over the centres' height range, horizontal cells
+    as many (at most 8 x 8) as keep ``per_cell`` particles per cell on average; M is evaluated
+    with the vertical grid shifted by ``offsets`` fractions of a cell and the smallest value is
+    reported: a stratified layer then has an interface within 1/(2 offsets) of a cell edge and
+    gives M near 0 wherever the interface lies; a random mixture gives about 1 on every grid.
+    """
+    x = np.asarray(positions, float)
+    d = np.asarray(diameters, float)
+    z = x[:, 2]
+    dz = float(d.max())
+    nz = max(2, int(np.ceil((z.max() - z.min()) / dz)) + 1)
+    nxy = int(np.clip(np.floor(np.sqrt(len(x) / (per_cell * nz))), 1, 8))
+    values = []
+    for k in range(offsets):
+        lo = z.min() - dz * (1.0 - k / offsets)
+        values.append(lacey_index(x, d, species, lengths, cells=(nxy, nxy, nz + 1), z_range=(lo, lo + dz * (nz + 1)),
+                                  reference=reference))
+    return float(min(values))
+
+
 def lacey_index(positions, diameters, species, lengths, *, cells=(4, 4, 4), z_range=None, reference=0) -> float:
     """Lacey mixing index M = (s0^2 - s^2) / (s0^2 - sR^2) of the volume fraction of ``reference``.
 

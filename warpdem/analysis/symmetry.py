@@ -8,20 +8,42 @@ import numpy as np
 
 from .spectrum import SpectrumResult
 
-#: Label thresholds (docs/analysis.md).
-STRIPES_Q2 = 0.7
+#: Label thresholds (docs/analysis.md). Stripes from Q2 >= 0.5 (0.7 before calibration on wavy
+#: stripes with defects and cross-rolls, tools/analysis_accuracy.py); squares need Q2 < 0.35.
+STRIPES_Q2 = 0.5
 SQUARES_Q4 = 0.6
+SQUARES_Q2 = 0.35
 HEXAGONS_Q6 = 0.6
 LOW = 0.4
+#: Flat: surface rms at most this many grain diameters, whatever the spectrum.
+FLAT_RMS_D = 0.05
+#: Flat as well: no significant pattern and rms at most this many diameters (the grain-scale
+#: roughness of a settled layer's top surface is 0.1-0.25 d).
+GRAIN_RMS_D = 0.3
+#: Without a grain diameter, only a numerically flat field [m] is flat.
+FLAT_RMS_ABS = 1e-12
+#: Significance level of the test that the peak's power is concentrated in a few directions.
+ALPHA = 0.01
+#: Labels from fewer wavelengths than this across the box are flagged (``few_wavelengths``).
+MIN_WAVELENGTHS = 5.0
+PATTERNS = ("stripes", "squares", "hexagons", "mixed")
 
 
 @dataclass(frozen=True)
 class SymmetryResult:
     """Q_m = |sum P exp(i m theta)| / sum P over the peak shell (|k - k_peak| <= dk), and a label.
 
-    label: "stripes" (Q2 >= 0.7), "squares" (Q4 >= 0.6, Q2 < 0.4), "hexagons" (Q6 >= 0.6,
-    Q2 < 0.4, Q4 < 0.4), "mixed" (one of Q2, Q4, Q6 >= 0.4 otherwise), "disordered" (all < 0.4),
-    or "flat" when the surface rms is below ``flat_rms`` [m].
+    label: "flat" (rms <= ``flat_rms``, or no significant peak and rms <= ``grain_rms``),
+    "disordered" (no significant peak, or all Q < 0.4), "stripes" (Q2 >= 0.5), "squares"
+    (Q4 >= 0.6, Q2 < 0.35), "hexagons" (Q6 >= 0.6, Q2 < 0.4, Q4 < 0.4), "mixed" otherwise.
+
+    Continuous measures beside the label: ``significance``: the largest Q_m of the radially
+    normalised power near the peak over its (1 - ALPHA) quantile for a random field (see
+    :func:`angular_significance`): above 1 the peak is a pattern. ``margin``: how far
+    (in Q) the frame is from the nearest threshold that would change its label (NaN for flat or
+    insignificant frames). ``wavelengths_across``: pattern wavelengths across the shorter box
+    side; ``few_wavelengths``: fewer than ``MIN_WAVELENGTHS``, a label to trust less (walled
+    hexagons of <= 4.5 wavelengths are labelled right only 58-96% of the time).
     """
 
     q2: float
@@ -29,9 +51,87 @@ class SymmetryResult:
     q6: float
     label: str
     rms: float  # surface roughness [m]
+    significance: float = float("nan")
+    margin: float = float("nan")
+    wavelengths_across: float = float("nan")
+    few_wavelengths: bool = False
+
+    @property
+    def is_pattern(self) -> bool:
+        return self.label in PATTERNS
 
 
-def symmetry(spectrum: SpectrumResult, *, rms: float, flat_rms: float = 0.0) -> SymmetryResult:
+def _classify(q2, q4, q6):
+    if q2 >= STRIPES_Q2:
+        return "stripes"
+    if q4 >= SQUARES_Q4 and q2 < SQUARES_Q2:
+        return "squares"
+    if q6 >= HEXAGONS_Q6 and q2 < LOW and q4 < LOW:
+        return "hexagons"
+    if max(q2, q4, q6) >= LOW:
+        return "mixed"
+    return "disordered"
+
+
+def _margin(q):
+    label = _classify(*q)
+    best = np.inf
+    for i in range(3):
+        for t in sorted({STRIPES_Q2, SQUARES_Q4, SQUARES_Q2, HEXAGONS_Q6, LOW}):
+            for eps in (-1e-9, 1e-9):
+                moved = list(q)
+                moved[i] = t + eps
+                if _classify(*moved) != label:
+                    best = min(best, abs(q[i] - t))
+    return float(best) if np.isfinite(best) else 1.0
+
+
+def _normalised_shell(spectrum: SpectrumResult):
+    KX, KY = np.meshgrid(spectrum.kx, spectrum.ky)
+    K = np.hypot(KX, KY)
+    dk = spectrum.shell_k[1] - spectrum.shell_k[0]
+    near = np.abs(K - spectrum.peak_k) <= dk
+    radial = np.interp(K[near], spectrum.shell_k, spectrum.shell_power)
+    p = spectrum.power[near] / np.maximum(radial, np.finfo(float).tiny)
+    n_pixels = np.count_nonzero(near)
+    pairs = spectrum.independent_pairs if np.isfinite(spectrum.independent_pairs) else 0.5 * n_pixels
+    return p, np.arctan2(KY[near], KX[near]), n_pixels, max(float(pairs), 1.0)
+
+
+def _max_q(p, theta):
+    return max(float(np.abs(np.sum(p * np.exp(1j * m * theta))) / p.sum()) for m in (2, 4, 6)) if p.sum() > 0 else 0.0
+
+
+def angular_significance(spectrum: SpectrumResult, alpha: float = ALPHA) -> float:
+    """max_m Q_m of the radially normalised power near the peak over its critical value for a
+    random field. Each pixel's power divided by its shell mean is, for a random field of any
+    radial spectrum, exponential with mean 1; Q_m of N independent such powers is then Rayleigh
+    distributed, P(Q > q) = exp(-N q^2), so q_crit = sqrt(ln(3 / alpha) / N) (three m tested),
+    N the independent +-k pairs (``SpectrumResult.independent_pairs``: the Hann window on a
+    walled axis correlates neighbouring pixels). Above 1, the peak's power is concentrated in
+    directions that noise does not give."""
+    p, theta, _, pairs = _normalised_shell(spectrum)
+    return _max_q(p, theta) / np.sqrt(np.log(3.0 / alpha) / pairs)
+
+
+def symmetry(spectrum: SpectrumResult, *, rms: float | None = None, flat_rms: float | None = None,
+             diameter: float | None = None, grain_rms: float | None = None) -> SymmetryResult:
+    """Q2, Q4, Q6 of the peak shell, the significance of the peak and a label.
+
+    ``rms`` [m]: surface roughness (default: of the detrended field, ``spectrum.rms``).
+    ``diameter`` [m]: grain diameter (default: the height field's, if known). ``flat_rms`` [m]:
+    at or below it the layer is flat (default ``FLAT_RMS_D`` = 0.05 diameters, or 1e-12 m with no
+    diameter known); ``grain_rms`` [m]: a field with no significant peak is flat at or below it,
+    disordered above (default ``GRAIN_RMS_D`` = 0.3 diameters; 0 with no diameter known).
+    """
+    if rms is None:
+        rms = spectrum.rms
+    if diameter is None:
+        diameter = spectrum.diameter
+    if flat_rms is None:
+        flat_rms = FLAT_RMS_D * diameter if diameter else FLAT_RMS_ABS
+    if grain_rms is None:
+        grain_rms = GRAIN_RMS_D * diameter if diameter else 0.0
     KX, KY = np.meshgrid(spectrum.kx, spectrum.ky)
     K = np.hypot(KX, KY)
     dk = spectrum.shell_k[1] - spectrum.shell_k[0]
@@ -40,16 +140,16 @@ def symmetry(spectrum: SpectrumResult, *, rms: float, flat_rms: float = 0.0) -> 
     P = spectrum.power[shell]
     total = P.sum()
     q = {m: float(np.abs(np.sum(P * np.exp(1j * m * theta))) / total) if total > 0 else 0.0 for m in (2, 4, 6)}
+    significance = angular_significance(spectrum)
+    margin = float("nan")
     if rms <= flat_rms:
         label = "flat"
-    elif q[2] >= STRIPES_Q2:
-        label = "stripes"
-    elif q[4] >= SQUARES_Q4 and q[2] < LOW:
-        label = "squares"
-    elif q[6] >= HEXAGONS_Q6 and q[2] < LOW and q[4] < LOW:
-        label = "hexagons"
-    elif max(q.values()) >= LOW:
-        label = "mixed"
+    elif significance < 1.0:
+        label = "flat" if rms <= grain_rms else "disordered"
     else:
-        label = "disordered"
-    return SymmetryResult(q2=q[2], q4=q[4], q6=q[6], label=label, rms=float(rms))
+        label = _classify(q[2], q[4], q[6])
+        margin = _margin((q[2], q[4], q[6]))
+    across = spectrum.wavelengths_across
+    few = bool(label in PATTERNS and np.isfinite(across) and across < MIN_WAVELENGTHS)
+    return SymmetryResult(q2=q[2], q4=q[4], q6=q[6], label=label, rms=float(rms), significance=float(significance),
+                          margin=margin, wavelengths_across=across, few_wavelengths=few)
