@@ -13,36 +13,49 @@ import math
 import sys
 from pathlib import Path
 
-from .errors import ConfigError, ParticleInputError, WarpdemError
+from .errors import ConfigError, MissingExtraError, ParticleInputError, WarpdemError
+
+
+def _common_flags(parser, suppress):
+    """--debug and --quiet, accepted before and after the subcommand."""
+    default = argparse.SUPPRESS if suppress else False
+    parser.add_argument("--debug", action="store_true", default=default, help="show tracebacks")
+    parser.add_argument("-q", "--quiet", action="store_true", default=default,
+                        help="only warnings and errors (no progress, no INFO lines)")
 
 
 def _parser():
+    from ._version import __version__
+
     p = argparse.ArgumentParser(prog="warpdem", description="DEM of vibrated granular layers on NVIDIA Warp")
-    p.add_argument("--debug", action="store_true", help="show tracebacks")
+    p.add_argument("--version", action="version", version=f"warpdem {__version__}")
+    _common_flags(p, suppress=False)
     sub = p.add_subparsers(dest="command", required=True)
-    run = sub.add_parser("run", help="run a YAML config, or resume a run folder")
+    common = argparse.ArgumentParser(add_help=False)
+    _common_flags(common, suppress=True)
+    run = sub.add_parser("run", parents=[common], help="run a YAML config, or resume a run folder")
     run.add_argument("config", nargs="?", help="YAML config file")
     run.add_argument("--resume", metavar="RUN_DIR", help="continue the run in RUN_DIR from its last checkpoint")
     run.add_argument("--out", help="run folder (default: runs/<name>)")
     run.add_argument("--device", help='"cpu" or "cuda:0" (overrides the config)')
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config key")
-    run.add_argument("--quiet", action="store_true", help="no progress output")
-    check = sub.add_parser("check", help="validate a config and print its derived quantities")
+    check = sub.add_parser("check", parents=[common], help="validate a config and print its derived quantities")
     check.add_argument("config")
+    check.add_argument("--device", help='"cpu" or "cuda:0" (overrides the config)')
     check.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
-    analyze = sub.add_parser("analyze", help="pattern and segregation analysis of a run folder")
+    analyze = sub.add_parser("analyze", parents=[common], help="pattern and segregation analysis of a run folder")
     analyze.add_argument("run_dir")
     analyze.add_argument("--frames", choices=["landing", "phase", "all"], default="landing")
     analyze.add_argument("--resolution", type=int, default=None, help="height-field cells along x")
-    render = sub.add_parser("render", help="off-screen PNG renders of a run's frames")
+    render = sub.add_parser("render", parents=[common], help="off-screen PNG renders of a run's frames")
     render.add_argument("run_dir")
     render.add_argument("--frames", choices=["landing", "phase", "all", "last"], default="last")
     render.add_argument("--view", nargs="+", choices=["top", "side", "3d"], default=["top"])
     render.add_argument("--pixels", type=int, default=1024)
-    report = sub.add_parser("report", help="self-contained HTML + Markdown report of a run folder")
+    report = sub.add_parser("report", parents=[common], help="self-contained HTML + Markdown report of a run folder")
     report.add_argument("run_dir")
     report.add_argument("--pixels", type=int, default=600)
-    export = sub.add_parser("export", help="self-contained copy of a run's trajectory (H5MD + XDMF), no frames/ needed")
+    export = sub.add_parser("export", parents=[common], help="self-contained copy of a run's trajectory (H5MD + XDMF), no frames/ needed")
     export.add_argument("run_dir")
     export.add_argument("--out", default=None, help="output folder (default: RUN_DIR/export)")
     sub.add_parser("bench", help="throughput benchmark (see warpdem-bench --help)", add_help=False)
@@ -58,10 +71,11 @@ def main(argv=None) -> int:
         return 0
     parser = _parser()
     args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.INFO, format="%(message)s", stream=sys.stderr)
-    if getattr(args, "quiet", False):
-        logging.getLogger("warpdem").setLevel(logging.WARNING)
+    _console_logging(quiet=args.quiet)
+    _quiet_warp(debug=args.debug)
     try:
+        if args.command in ("analyze", "render", "report", "export"):
+            _require_run_dir(args.run_dir)
         if args.command == "check":
             return _check(args)
         if args.command == "render":
@@ -83,7 +97,7 @@ def main(argv=None) -> int:
             print(f"analysis written: {folder}")
             return 0
         return _run(args, parser)
-    except (ConfigError, ParticleInputError) as exc:
+    except (ConfigError, ParticleInputError, MissingExtraError) as exc:
         if args.debug:
             raise
         print(f"warpdem: error: {exc}", file=sys.stderr)
@@ -95,17 +109,53 @@ def main(argv=None) -> int:
         return 1
 
 
-def _quiet_warp():
+def _console_logging(quiet: bool):
+    """INFO lines (WARNING with --quiet) of the 'warpdem' logger on stderr; set once, here only."""
+    logger = logging.getLogger("warpdem")
+    handler = next((h for h in logger.handlers if isinstance(h, _ConsoleHandler)), None)
+    if handler is None:
+        handler = _ConsoleHandler()
+        handler.setFormatter(logging.Formatter("%(message)s"))
+        logger.addHandler(handler)
+        logger.propagate = False
+    handler.setLevel(logging.WARNING if quiet else logging.INFO)
+    logger.setLevel(logging.INFO)
+
+
+class _ConsoleHandler(logging.StreamHandler):
+    """Writes to whatever sys.stderr is at the time of each message (not the one at creation)."""
+
+    def __init__(self):
+        super().__init__(sys.stderr)
+
+    @property
+    def stream(self):
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, value):
+        pass
+
+
+def _require_run_dir(run_dir):
+    path = Path(run_dir)
+    if not path.is_dir():
+        raise ConfigError(f"run folder not found: {path}" + ("" if path.exists() else
+                          " (give the folder that `warpdem run` wrote, e.g. runs/<name>)"))
+
+
+def _quiet_warp(debug=False):
+    """No Warp start-up banner (its kernel-cache and device lines) unless --debug."""
     import warp as wp
 
-    wp.config.log_level = wp.LOG_WARNING
+    if not debug:
+        wp.config.log_level = wp.LOG_WARNING
 
 
 def _run(args, parser):
     from .config import load_config
     from .driver import Run
 
-    _quiet_warp()
     if args.resume:
         if args.config:
             parser.error("give either CONFIG or --resume RUN_DIR, not both")
@@ -147,61 +197,59 @@ def _render(args):
 
 
 def _check(args):
-    import numpy as np
-
+    """Validate a config for `run` (run length, device, memory) and print its derived quantities."""
+    from .budget import device_free_bytes, estimate, human_seconds, resolve_device
     from .config import load_config
-    from .layers import particles_from_config
-    from .materials import (
-        contact_duration,
-        particle_stiffness,
-        series,
-        shortest_contact_duration,
-        sphere_mass,
-        wall_loading_stiffness,
-    )
-    from .neighbors import estimate_capacity
-    from .simulation import state_bytes
+    from .materials import contact_duration, particle_stiffness, series, sphere_mass, wall_loading_stiffness
 
     config = load_config(args.config, args.set)
-    p = particles_from_config(config)
-    d = p["diameters"]
-    vib = config.vibration
-    g = config.gravity
-    sizes, counts = np.unique(d, return_counts=True)
+    est = estimate(config)
+    if est.steps is None:
+        raise ConfigError("the config gives no run length: set time.cycles (drive periods) or time.duration [s]")
+    device = args.device or config.device
+    try:
+        resolved, device_note = resolve_device(device, est), ""
+    except ConfigError as exc:  # a config for another machine is still a valid config
+        resolved, device_note = None, f"device           not here: {exc}"
+    vib, g = config.vibration, config.gravity
     layers = config.particles.get("layers")
     # layer depth h = sum N_i d_i is defined for lattice layers; for a particle file, the
     # height of a dense packing of the same volume (random close packing, 0.64) on the floor
     area = config.box.lengths[0] * config.box.lengths[1]
-    h = sum(item["diameter"] * item["count"] for item in layers) if layers else \
-        float(np.sum(np.pi / 6 * d**3)) / (0.64 * area)
-    t_c = shortest_contact_duration(d, config.particle_material, config.wall_material)
-    dt = config.time.dt or config.time.dt_fraction * t_c
-    skin = config.neighbors.skin or 0.2 * d.min()
-    cap = config.neighbors.capacity or estimate_capacity(d, skin)
-    n = len(d)
-    mem = state_bytes(n, cap, config.particle_particle.has_rolling_resistance,
-                      config.particle_wall.has_rolling_resistance)
-    lines = [f"config {args.config}: valid", f"particles        {n}"]
+    volume = sum(math.pi / 6 * d**3 * c for d, c in zip(est.sizes, est.counts))
+    h = sum(item["diameter"] * item["count"] for item in layers) if layers else volume / (0.64 * area)
+    d_max = max(est.sizes)
+    lines = [f"config {args.config}: valid", f"particles        {est.particles}"]
     pm, wm = config.particle_material, config.wall_material
-    for size, count in zip(sizes, counts):
+    for size, count in zip(est.sizes, est.counts):
         m = sphere_mass(size, pm.density)
         t_pp = contact_duration(m / 2, series(particle_stiffness(size, pm), particle_stiffness(size, pm)))
         t_pw = contact_duration(m, wall_loading_stiffness(size, pm, wm))
         lines.append(f"  d = {size * 1e3:.4g} mm   {count:8d}   contact time pp {t_pp:.3g} s, wall {t_pw:.3g} s")
+    free = device_free_bytes(resolved) if resolved else None
+    memory = f"~{est.device_bytes / 2**20:.0f} MiB for state and contact tables"
+    if free is not None:
+        memory += f" ({free / 2**20:.0f} MiB free on {resolved})"
     lines += [
         f"layer depth h    {h * 1e3:.4g} mm   " + ("(sum N_i d_i)" if layers else "(volume / (0.64 area))"),
-        f"N = h/d_max      {h / d.max():.3g}",
+        f"N = h/d_max      {h / d_max:.3g}",
         f"amplitude b      {vib.amplitude * 1e3:.4g} mm",
         f"Gamma            {vib.gamma(g) if g > 0 else float('nan'):.4g}",
         f"frequency f      {vib.frequency:.4g} Hz",
         f"f* = f sqrt(h/g) {vib.frequency * math.sqrt(h / g) if g > 0 else float('nan'):.4g}",
-        f"zeta = d/b       {d.max() / vib.amplitude if vib.amplitude > 0 else float('inf'):.4g}",
-        f"contact time t_c {t_c:.4g} s (shortest)",
-        f"time step dt     {dt:.4g} s ({dt / t_c:.3g} t_c)",
-        f"steps per cycle  {vib.period / dt:.4g}" if vib.frequency > 0 else "steps per cycle  - (no vibration)",
-        f"skin, capacity   {skin * 1e6:.3g} um, {cap} partners per particle",
-        f"device memory    ~{mem / 2**20:.0f} MiB for state and contact tables",
+        f"zeta = d/b       {d_max / vib.amplitude if vib.amplitude > 0 else float('inf'):.4g}",
+        f"contact time t_c {est.contact_time:.4g} s (shortest)",
+        f"time step dt     {est.dt:.4g} s ({est.dt / est.contact_time:.3g} t_c)",
+        f"steps per cycle  {vib.period / est.dt:.4g}" if vib.frequency > 0 else "steps per cycle  - (no vibration)",
+        f"run length       {est.steps} steps",
+        f"skin, capacity   {est.skin * 1e6:.3g} um, {est.capacity} partners per particle",
+        f"device memory    {memory}",
+        device_note or f"device           {resolved}" + (
+            f"; on the CPU about {human_seconds(est.cpu_seconds)}" if resolved == "cpu" else ""),
     ]
+    if free is not None and est.device_bytes > free:
+        raise ConfigError(f"the run needs about {est.device_bytes / 2**20:.0f} MiB of device memory, "
+                          f"{resolved} has {free / 2**20:.0f} MiB free")
     print("\n".join(lines))
     return 0
 

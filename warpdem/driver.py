@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import logging
 import math
+import shutil
 import sys
 import time as _time
 from pathlib import Path
@@ -31,11 +32,14 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from .budget import preflight
 from .checkpoint import CheckpointError, load_checkpoint, read_meta, save_checkpoint
 from .config import SimulationConfig, physics_hash, resolved_mapping
 from .errors import ConfigError
 from .h5md import LANDING, PHASE, TrajectoryWriter, _atomic_write_text
+from .rundir import FolderLock, clear_unfinished, config_text, history_entry, history_of
 from .simulation import Simulation
+from .yaml_loader import parse_yaml
 from .stats import StatisticsRecorder, unit_of
 
 log = logging.getLogger("warpdem")
@@ -85,31 +89,43 @@ class LandingDetector:
 
 
 class Progress:
-    """A one-line progress bar on a terminal, periodic log lines otherwise."""
+    """Progress of a run: a one-line bar on a terminal; otherwise log lines (a log file, a batch job).
 
-    def __init__(self, total_steps, n, period, quiet=False, every=30.0):
-        self.total, self.n, self.period, self.quiet, self.every = total_steps, n, period, quiet, every
-        self.tty = sys.stderr.isatty()
+    Off a terminal (and always in ``log.txt``) the first line comes at once, then one every
+    ``step_percent`` of the run or every ``max_interval`` seconds, whichever is first.
+    """
+
+    def __init__(self, total_steps, n, period, quiet=False, step_percent=5.0, max_interval=300.0):
+        self.total, self.n, self.period, self.quiet = total_steps, n, period, quiet
+        self.step_percent, self.max_interval = step_percent, max_interval
+        # quiet: no bar; the log lines still reach log.txt (the console handler drops INFO)
+        self.tty = sys.stderr.isatty() and not quiet
         self.start = _time.perf_counter()
-        self.last = self.start
+        self.last = -math.inf
         self.start_step = None
+        self.next_percent = 0.0
+        self.last_frac = None
+        self.closed = False
 
     def update(self, sim, force=False):
-        if self.quiet:
-            return
         now = _time.perf_counter()
         if self.start_step is None:
             self.start_step = sim.steps
-        if not force and now - self.last < (0.5 if self.tty else self.every):
+        frac = min(sim.steps / max(self.total, 1), 1.0)
+        if self.tty:
+            due = now - self.last >= 0.5
+        else:
+            due = 100 * frac >= self.next_percent or now - self.last >= self.max_interval
+        if not (due or force) or (force and frac == self.last_frac):
             return
-        self.last = now
+        self.last, self.last_frac = now, frac
+        self.next_percent = (math.floor(100 * frac / self.step_percent) + 1) * self.step_percent
         done = sim.steps - self.start_step
         rate = done / max(now - self.start, 1e-9)
-        eta = (self.total - sim.steps) / rate if rate > 0 else math.inf
+        eta = f"{(self.total - sim.steps) / rate:7.0f} s" if rate > 0 else "      - s"
         cycle = sim.time / self.period if math.isfinite(self.period) else 0.0
-        frac = sim.steps / max(self.total, 1)
         text = (f"t = {sim.time:.5f} s  cycle {cycle:7.2f}  {rate:9.3g} steps/s  {rate * self.n:9.3g} "
-                f"particle-steps/s  ETA {eta:7.0f} s")
+                f"particle-steps/s  ETA {eta}")
         if self.tty:
             bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
             sys.stderr.write(f"\r[{bar}] {100 * frac:5.1f}%  {text}")
@@ -118,28 +134,53 @@ class Progress:
             log.info("%5.1f%%  %s", 100 * frac, text)
 
     def close(self):
-        if self.tty and not self.quiet:
+        if self.tty and not self.closed:
             sys.stderr.write("\n")
+        self.closed = True
 
 
 class Run:
-    """A configured run in a folder: ``Run(config, folder).execute()``; ``Run.resume(folder)``."""
+    """A configured run in a folder: ``Run(config, folder).execute()``; ``Run.resume(folder)``.
 
-    def __init__(self, config: SimulationConfig, run_dir, *, device=None, quiet=False, _resuming=False):
+    Nothing but the folder lock (``.lock``, :mod:`warpdem.rundir`) is written before the run is
+    known to start: the config is checked for what a run needs (run length, device, memory,
+    :func:`warpdem.budget.preflight`) and the particles are built first.
+    """
+
+    def __init__(self, config: SimulationConfig, run_dir, *, device=None, quiet=False, _resume=None):
         self.config = config
         self.run_dir = Path(run_dir)
         self.quiet = quiet
+        device = device or config.device
+        created = not self.run_dir.exists()
         self.run_dir.mkdir(parents=True, exist_ok=True)
-        config_path = self.run_dir / "config.yaml"
-        if not _resuming:
-            if (self.run_dir / "checkpoint.npz").exists():
+        self._lock = _resume["lock"] if _resume else FolderLock(self.run_dir)
+        try:
+            if not _resume and (self.run_dir / "checkpoint.npz").exists():
                 raise CheckpointError(f"{self.run_dir} already holds a run; use --resume {self.run_dir} or another --out")
-            _atomic_write_text(config_path, yaml.safe_dump(resolved_mapping(config), sort_keys=False))
-        self._log_handler = logging.FileHandler(self.run_dir / "log.txt")
+            preflight(config, device)
+            self.sim = Simulation(config, device=device, statistics=config.statistics)
+        except BaseException:
+            self._lock.release()
+            if created and not any(p.name != ".lock" for p in self.run_dir.iterdir()):
+                shutil.rmtree(self.run_dir, ignore_errors=True)  # leave no empty folder behind
+            raise
+        if not _resume:
+            removed = clear_unfinished(self.run_dir)
+            history = [history_entry("started", 0)]
+        else:
+            history = _resume["history"] + [history_entry("resumed", _resume["step"], _resume["overrides"])]
+        config_path = self.run_dir / "config.yaml"
+        self.config_text = config_text(resolved_mapping(config), history)
+        _atomic_write_text(config_path, self.config_text)
+        self._log_handler = logging.FileHandler(self.run_dir / "log.txt", mode="a" if _resume else "w")
         self._log_handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
+        self._log_handler.setLevel(logging.INFO)
         log.addHandler(self._log_handler)
-        log.setLevel(logging.INFO)
-        self.sim = Simulation(config, device=device or config.device, statistics=config.statistics)
+        if log.getEffectiveLevel() > logging.INFO:
+            log.setLevel(logging.INFO)  # the file gets INFO; the console handler filters by itself
+        if not _resume and removed:
+            log.info("removed %s left by a run that never reached a checkpoint", ", ".join(removed))
         sim = self.sim
         vib = config.vibration
         self.period = vib.period
@@ -148,7 +189,7 @@ class Run:
         self.writer = TrajectoryWriter(
             self.run_dir, diameter=2 * sim.particles.radius.numpy(), species=sim.particles.species.numpy(),
             box_edges=config.box.lengths, periodic=(*config.box.periodic, False),
-            config_yaml=config_path.read_text(), compression=config.output.compression,
+            config_yaml=self.config_text, compression=config.output.compression,
             velocities=config.output.velocities,
         )
         self.recorder = StatisticsRecorder(sim.statistics) if sim.statistics is not None else None
@@ -163,25 +204,48 @@ class Run:
     def resume(cls, run_dir, *, device=None, quiet=False, overrides=()):
         """Continue the run in ``run_dir`` from its last checkpoint.
 
-        ``overrides`` may change only non-physics keys (output, device, time.cycles/duration).
+        ``overrides`` may change only non-physics keys (output, device, time.cycles/duration);
+        ``config.yaml`` then records the config that runs, with the resume in its history.
         """
         from .config import apply_override
 
         run_dir = Path(run_dir)
-        ckpt = run_dir / "checkpoint.npz"
-        if not ckpt.exists():
-            raise CheckpointError(f"no checkpoint in {run_dir}: nothing to resume")
-        mapping = yaml.safe_load((run_dir / "config.yaml").read_text())
-        for assignment in overrides:
-            apply_override(mapping, assignment)
-        config = SimulationConfig.from_mapping(mapping)
-        meta = read_meta(ckpt)
-        if meta["physics_hash"] != physics_hash(config):
-            raise CheckpointError(
-                f"refusing to resume {run_dir}: the physics config differs from the checkpoint's "
-                f"(only output, device, name, statistics and the run length may change)"
-            )
-        run = cls(config, run_dir, device=device, quiet=quiet, _resuming=True)
+        if not run_dir.is_dir():
+            raise CheckpointError(f"run folder not found: {run_dir}")
+        lock = FolderLock(run_dir)
+        try:
+            ckpt = run_dir / "checkpoint.npz"
+            if not ckpt.exists():
+                raise CheckpointError(
+                    f"no checkpoint in {run_dir}: the run stopped before its first checkpoint and cannot be "
+                    f"resumed; run it again with the same command (warpdem run CONFIG --out {run_dir})")
+            text = _read_config_text(run_dir / "config.yaml")
+            mapping = parse_yaml(text, str(run_dir / "config.yaml"))
+            if not isinstance(mapping, dict):
+                raise ConfigError(f"{run_dir / 'config.yaml'} is damaged: not a mapping of sections")
+            for assignment in overrides:
+                apply_override(mapping, assignment)
+            config = SimulationConfig.from_mapping(mapping)
+            meta = read_meta(ckpt)
+            if meta["physics_hash"] != physics_hash(config):
+                raise CheckpointError(
+                    f"refusing to resume {run_dir}: the physics config differs from the checkpoint's "
+                    f"(only output, device, name, statistics and the run length may change)"
+                )
+            if config.statistics and not meta.get("statistics"):
+                raise ConfigError(f"{run_dir} ran without statistics; they cannot be switched on at a resume "
+                                  f"(their sums would miss the cycles before it): start a new run with "
+                                  f"statistics: true")
+            steps = _total_steps(config, meta["dt"])
+            if steps <= meta["step"]:
+                raise ConfigError(f"{run_dir} is already at step {meta['step']} of the {steps} that "
+                                  f"{'the overrides ask for' if overrides else 'its config asks for'}: "
+                                  f"nothing to run; raise time.cycles or time.duration with --set")
+        except BaseException:
+            lock.release()
+            raise
+        resume = {"lock": lock, "history": history_of(text), "step": meta["step"], "overrides": list(overrides)}
+        run = cls(config, run_dir, device=device, quiet=quiet, _resume=resume)
         meta = load_checkpoint(run.sim, ckpt)
         extra = meta["extra"]
         run.writer.discard_uncommitted(extra["segments"])
@@ -189,7 +253,8 @@ class Run:
         run.detector.load_state_dict(extra["detector"])
         if run.sim.statistics is not None:
             run.recorder = StatisticsRecorder(run.sim.statistics, rows=extra.get("statistics_rows", []))
-        log.info("resumed %s at step %d (t = %.6g s)", run_dir, run.sim.steps, run.sim.time)
+        log.info("resumed %s at step %d (t = %.6g s)%s", run_dir, run.sim.steps, run.sim.time,
+                 "".join(f" --set {o}" for o in overrides))
         return run
 
     # ---------------------------------------------------------------- loop
@@ -202,6 +267,7 @@ class Run:
             self._frame(PHASE)
             self._sample()
         progress = Progress(self.total_steps, sim.n, self.period, quiet=self.quiet)
+        progress.update(sim)  # a first line at once
         schedules = self._schedules()
         try:
             while sim.steps < self.total_steps:
@@ -221,12 +287,14 @@ class Run:
                 self._sample()
             self.checkpoint()
             progress.update(sim, force=True)
+            progress.close()
+            log.info("finished %s: %d steps, t = %.6g s", cfg.name, sim.steps, sim.time)
         finally:
             progress.close()
             self.writer.close()
             log.removeHandler(self._log_handler)
             self._log_handler.close()
-        log.info("finished %s: %d steps, t = %.6g s", cfg.name, sim.steps, sim.time)
+            self._lock.release()
         return self.run_dir
 
     def checkpoint(self):
@@ -333,6 +401,17 @@ class _Never:
 
     def due(self, now):
         return False
+
+
+def _read_config_text(path):
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise CheckpointError(f"{path} is missing: the run folder is incomplete and cannot be resumed") from None
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path} is damaged (not UTF-8 text); it cannot be resumed") from None
 
 
 def _total_steps(config, dt):

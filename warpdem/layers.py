@@ -134,6 +134,11 @@ def load_particle_file(path) -> dict:
     missing = [k for k in ("positions", "diameters") if k not in arrays]
     if missing:
         raise ConfigError(f"'particles.file' {path} lacks the array(s) {missing} (positions [m] (N, 3), diameters [m])")
+    for name, values in arrays.items():
+        wanted = np.integer if name == "species" else np.number
+        if not (np.issubdtype(values.dtype, wanted) and not np.issubdtype(values.dtype, np.complexfloating)):
+            kind = "integers" if name == "species" else "real numbers"
+            raise ConfigError(f"'particles.file' {path}: array '{name}' holds {values.dtype} values, not {kind}")
     return arrays
 
 

@@ -12,17 +12,24 @@ from __future__ import annotations
 import base64
 import html
 import json
+import logging
 from pathlib import Path
 
 import h5py
 import numpy as np
 import yaml
 
+from .errors import MissingExtraError
 from .h5md import Trajectory, trajectory_path
+
+log = logging.getLogger("warpdem")
 
 
 def _plots(run_dir: Path, out: Path, analysis: dict) -> list[tuple[str, Path]]:
-    import matplotlib
+    try:
+        import matplotlib
+    except ImportError:
+        raise MissingExtraError("the report's plots", "matplotlib", "report") from None
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -127,10 +134,16 @@ def write_report(run_dir, *, pixels=600) -> Path:
         analyze_run(run_dir)
     summary = json.loads((run_dir / "analysis" / "summary.json").read_text())
     config = yaml.safe_load((run_dir / "config.yaml").read_text())
-    items = _renders(run_dir, out, pixels) + _plots(run_dir, out, summary)
+    try:
+        renders = _renders(run_dir, out, pixels)
+    except MissingExtraError as exc:  # the plots need only matplotlib: write the report without renders
+        log.warning("warpdem: report without renders: %s", exc)
+        renders = []
+    items = renders + _plots(run_dir, out, summary)
+    particles = config.get("particles") or {}
     rows = [("name", config["name"]), ("vibration", f"b = {config['vibration']['amplitude'] * 1e3:.4g} mm, "
                                                      f"f = {config['vibration']['frequency']:g} Hz"),
-            ("particles", json.dumps(config["particles"]["layers"])), ("landings analysed", summary["count"]),
+            ("particles", json.dumps(particles.get("layers") or particles.get("file"))), ("landings analysed", summary["count"]),
             ("labels", json.dumps(summary["labels"]))]
     for name, value in summary["median"].items():
         if value is not None and np.isfinite(value):

@@ -56,8 +56,26 @@ ConfigLoader.yaml_implicit_resolvers = {
 ConfigLoader.add_implicit_resolver(_FLOAT_TAG, _FLOAT, list("-+0123456789."))
 
 
+#: Deepest flow nesting ([...] / {...}) a config may have; a run config needs 3.
+MAX_FLOW_DEPTH = 64
+_QUOTED = re.compile(r"'[^'\n]*'|\"(?:[^\"\\\n]|\\.)*\"|#[^\n]*")
+_BRACKET = re.compile(r"[\[\]{}]")
+
+
+def _flow_depth(text: str) -> int:
+    """Deepest nesting of flow brackets outside quotes and comments (a cheap pre-check: PyYAML
+    parses thousands of levels slowly and then fails on recursion)."""
+    depth = deepest = 0
+    for match in _BRACKET.finditer(_QUOTED.sub("", text)):
+        depth += 1 if match.group() in "[{" else -1
+        deepest = max(deepest, depth)
+    return deepest
+
+
 def parse_yaml(text: str, source: str):
     """Parse YAML ``text``; ``source`` names it in error messages. Raises ConfigError."""
+    if _flow_depth(text) > MAX_FLOW_DEPTH:
+        raise ConfigError(f"{source} is nested more than {MAX_FLOW_DEPTH} levels deep: not a config")
     try:
         return yaml.load(text, Loader=ConfigLoader)  # noqa: S506 (a SafeLoader subclass)
     except yaml.YAMLError as exc:
