@@ -305,3 +305,13 @@ def test_render_and_report_without_pyvista(finished, monkeypatch, capsys):
     assert main(["report", str(out)]) == 0
     report = (out / "report" / "report.md").read_text()
     assert "height.png" in report and "top.png" not in report  # plots without renders
+
+
+def test_headless_render_prints_no_vtk_display_warning(finished, capfd):
+    pytest.importorskip("pyvista")
+    _, out = finished
+    capfd.readouterr()
+    assert main(["render", str(out), "--pixels", "64"]) == 0
+    captured = capfd.readouterr()
+    assert "bad X server" not in captured.err and "vtkXOpenGLRenderWindow" not in captured.err, captured.err
+    assert list((out / "renders").glob("*_top.png"))
