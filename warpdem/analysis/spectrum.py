@@ -11,6 +11,9 @@ from .heightfield import HeightField
 #: Effective number of independent Fourier pixels per pixel, per windowed (walled) axis: the Hann
 #: window's equivalent noise bandwidth is 1.5 bins.
 HANN_ENBW = 1.5
+#: Refinement of the peak: the power-weighted mean |k| within one shell width, recentred this many
+#: times (a spot between shells, widened by the window, pulls the first estimate to its shell).
+REFINE_STEPS = 4
 
 
 @dataclass(frozen=True)
@@ -20,8 +23,8 @@ class SpectrumResult:
     k in cycles per metre (wavelength = 1/k). ``shell_k`` [1/m] and ``shell_power`` [m^2] are the
     radial average over shells of width dk = 1/L; the peak shell is the one of largest mean power
     (at or above shell ``k_min_shells``), refined to the power-weighted mean |k| of the pixels
-    within one shell width of it (exact for a mode on the Fourier grid, between shells
-    otherwise); ``wavelength`` [m] = 1 / peak_k; ``quantised_wavelength`` [m] = L/n for the peak
+    within one shell width of it, the neighbourhood recentred on the estimate ``REFINE_STEPS``
+    times (exact for a mode on the Fourier grid, between shells otherwise); ``wavelength`` [m] = 1 / peak_k; ``quantised_wavelength`` [m] = L/n for the peak
     shell n is what a periodic box can hold; ``uncertainty`` [m] is the power-weighted spread of
     |k| in that neighbourhood (at least a tenth of a shell) propagated to the wavelength.
     ``rms`` [m]: of the detrended field; ``independent_pairs``: the number of statistically
@@ -112,9 +115,13 @@ def radial_spectrum(field: HeightField, *, k_min_shells: int | None = None, detr
     search = shell_power.copy()
     search[:k_min_shells] = -np.inf
     p = int(np.argmax(search))
-    near = np.abs(K - p * dk) <= dk
-    weights = power[near]
-    peak_k = float(np.sum(weights * K[near]) / np.sum(weights)) if weights.sum() > 0 else p * dk
+    peak_k = p * dk
+    for _ in range(REFINE_STEPS):  # recentre the one-shell neighbourhood on its power-weighted |k|
+        near = np.abs(K - peak_k) <= dk
+        weights = power[near]
+        if weights.sum() <= 0:
+            break
+        peak_k = float(np.sum(weights * K[near]) / np.sum(weights))
     spread = float(np.sqrt(np.sum(weights * (K[near] - peak_k) ** 2) / np.sum(weights))) if weights.sum() > 0 else dk
     wavelength = 1.0 / peak_k if peak_k > 0 else np.inf
     quantised = L / max(p, 1)
