@@ -39,13 +39,18 @@ def wall_impacts(speeds, *, e=0.9, phases=25, seed=0, dt_fraction=None, model="h
                                             velocities=v, device=device, statistics=statistics)
     steps = int(np.ceil((3.0 * sim.contact_time) / dt)) + 4
     sim.step(steps)
+    # small e: the last part of the rebound runs on the soft 1e-3 K_l floor line (up to ~16 t_c)
+    for _ in range(12):
+        if not (sim.wall_contacts.overlap.numpy() > 0).any():
+            break
+        sim.step(steps)
     assert not (sim.wall_contacts.overlap.numpy() > 0).any(), "some sphere is still on the floor"
     return v, sim.state()["velocity"], sim
 
 
 def pair_impacts(speeds, *, ratio=1.0, e=0.9, phases=25, seed=0, dt_fraction=None, model="hysteretic", device="cpu",
-                 statistics=False):
-    """Head-on pairs along x (diameters D and D/ratio). Returns (v_in, v_out, masses, sim)."""
+                 statistics=False, species=(0, 0)):
+    """Head-on pairs along x (diameters D and D/ratio, species ``species``). Returns (v_in, v_out, masses, sim)."""
     rng = np.random.default_rng(seed)
     speeds = np.repeat(np.asarray(speeds, float), phases)
     m = len(speeds)
@@ -68,7 +73,7 @@ def pair_impacts(speeds, *, ratio=1.0, e=0.9, phases=25, seed=0, dt_fraction=Non
     vel[:m, 0] = 0.7 * speeds
     vel[m:, 0] = -0.3 * speeds
     sim = warpdem.Simulation.from_particles(cfg, positions=pos, diameters=diam, velocities=vel, device=device,
-                                            statistics=statistics)
+                                            statistics=statistics, species=np.repeat(species, m))
     sim.step(int(np.ceil(3.0 * sim.contact_time / dt)) + 4)
     assert not (sim.neighbors.table.overlap.numpy() > 0).any(), "some pair is still in contact"
     masses = sim.particles.mass.numpy()

@@ -5,8 +5,10 @@ import numpy as np
 import pytest
 
 import warpdem
+from warpdem.materials import hysteretic_restitution
 from warpdem.stats import StatisticsRecorder
 
+from impacts import pair_impacts
 from util import D, config
 
 
@@ -26,22 +28,21 @@ def _ke(sim):
 
 
 @pytest.mark.parametrize("e", [0.5, 0.9])
-def test_head_on_dissipation_equals_kinetic_energy_lost(e):
-    sim = _pair(e, ratio=2.0)
-    m = sim.particles.mass.numpy()
-    mu = m[0] * m[1] / m.sum()
-    ke0 = _ke(sim)
-    sim.step(400)
+def test_head_on_dissipation_equals_kinetic_energy_lost_over_onset_phases(e):
+    """75 head-on pairs (large species 0, small species 1), each starting contact at its own phase of the step."""
+    v_in, v_out, m, sim = pair_impacts([0.01, 0.1, 1.0], e=e, ratio=2.0, statistics=True, species=(0, 1))
+    k = len(m) // 2
     sample = sim.statistics.sample()
-    assert (sim.neighbors.table.overlap.numpy() == 0).all(), "the collision is over"
-    lost = ke0 - _ke(sim)
-    expected = (1 - e**2) * 0.5 * mu * 0.4**2
-    w = sample.dissipated_work.sum()
-    assert w == pytest.approx(expected, rel=0.01)
-    assert w == pytest.approx(lost, rel=1e-3)
-    assert sample.shear_work.sum() == 0.0, "frictionless: no shear work"
-    assert sample.total_pair_collisions == 1
-    assert sample.pair_collisions_by_type == {(0, 0): 0, (0, 1): 1, (1, 1): 0}
+    mu = m[:k] * m[k:] / (m[:k] + m[k:])
+    ke_rel = 0.5 * mu * (v_in[:k, 0] - v_in[k:, 0]) ** 2
+    lost = 0.5 * np.sum(m[:, None] * (v_in**2 - v_out**2), axis=1)
+    w = sample.dissipated_work[:k] + sample.dissipated_work[k:]
+    # the law's loss 1 - e_law^2, to the integrator's phase scatter (worst |e/e_law - 1| 5e-4: 1e-3 here)
+    np.testing.assert_allclose(w / ke_rel, 1 - hysteretic_restitution(e) ** 2, atol=2e-3)
+    np.testing.assert_allclose(w, lost[:k] + lost[k:], rtol=1e-9)  # and exactly the loss (test_stats_onset.py)
+    assert sample.shear_work.sum() == 0.0 and sample.sliding_work.sum() == 0.0, "frictionless: no tangential work"
+    assert sample.total_pair_collisions == k
+    assert sample.pair_collisions_by_type == {(0, 0): 0, (0, 1): k, (1, 1): 0}
 
 
 def test_sliding_impact_shear_work_equals_tangential_and_rotational_loss():
@@ -55,7 +56,11 @@ def test_sliding_impact_shear_work_equals_tangential_and_rotational_loss():
     lost = ke0 - _ke(sim)
     normal_part = (1 - e**2) * 0.5 * mu * 0.4**2
     assert sample.shear_work.sum() == pytest.approx(lost - normal_part, rel=0.02)
-    assert sample.dissipated_work.sum() == pytest.approx(lost, rel=1e-3)
+    # sliding throughout: the friction loss is the sliding work, and Eq. 17 equals it up to the
+    # elastic part of the tangential displacement
+    assert sample.sliding_work.sum() == pytest.approx(lost - normal_part, rel=0.02)
+    assert sample.shear_work.sum() == pytest.approx(sample.sliding_work.sum(), rel=1e-3)
+    assert sample.dissipated_work.sum() == pytest.approx(lost, rel=1e-9)
 
 
 def test_wall_collisions_are_counted_exactly_and_chatter_counts_each_closing():
@@ -76,60 +81,84 @@ def test_wall_collisions_are_counted_exactly_and_chatter_counts_each_closing():
     sim = warpdem.Simulation.from_particles(cfg, positions=[[3 * D, 3 * D, 0.5 * D + 2e-7]], diameters=[D],
                                             device="cpu", statistics=True)
     closings, was_open = 0, False
-    for _ in range(20_000):
+    for _ in range(20_000):  # counted from the position (floor overlap r - z > 0), not the kernel's table
         sim.step(1)
-        now = bool(sim.wall_contacts.overlap.numpy()[0] > 0)
+        now = bool(0.5 * D - sim.particles.position.numpy()[0, 2] > 0)
         closings += int(now and not was_open)
         was_open = now
     assert closings >= 3, "the sphere must bounce several times"
     assert int(sim.statistics.sample().wall_collisions.sum()) == closings
 
 
-@pytest.mark.parametrize("rolling_resistance", [0.0, 0.1])
-def test_attribution_sums_to_system_total_and_vibrated_energy_balance_closes(rolling_resistance):
+# Vibrated bidisperse layer, 3 cycles at default dt. Measured energy residual / input work (CPU):
+# hysteretic 7.7e-7, with rolling resistance 6.0e-7, spring-dashpot 7.9e-7, e = 1 with friction 1.3e-6
+# (before the onset fix: -4.9e-4 and -5.3e-3; the issue's targets are 3e-4 and 1e-3)
+LAYER_CASES = {
+    "hysteretic": {},
+    "rolling": {"rolling_resistance": 0.1},
+    "spring_dashpot": {"model": "spring_dashpot"},
+    "elastic_frictional": {"restitution": 1.0},
+}
+RESIDUAL_LIMIT = 5e-6
+
+
+@pytest.mark.parametrize("case", LAYER_CASES)
+def test_vibrated_layer_energy_balance_closes_and_series_add_up(case):
     edge = 5 * D - 1e-9
     cfg = {"container": {"size": [edge, edge, 12 * D], "periodic": [True, True], "lid": False},
            "vibration": {"gamma": 3.0, "frequency": 400.0},
+           "interactions": {name: dict(LAYER_CASES[case]) for name in ("particle_particle", "particle_wall")},
            "particles": {"layers": [{"diameter": D, "count": 2}, {"diameter": 0.5 * D, "count": 2, "species": 1}],
                          "delta": 0.004, "jitter": 0.0015, "seed": 4}}
-    if rolling_resistance:
-        cfg["interactions"] = {name: {"rolling_resistance": rolling_resistance}
-                               for name in ("particle_particle", "particle_wall")}
     sim = warpdem.Simulation(cfg, device="cpu", statistics=True)
     recorder = StatisticsRecorder(sim.statistics)
     per_cycle = 16
-    samples = []
+    stored0 = sim.stored_elastic_energy()
     steps = int(sim.config.vibration.period / sim.dt / per_cycle)
+    counts = np.bincount(sim.particles.species.numpy())
     for _ in range(3 * per_cycle):
         sim.step(steps)
-        samples.append(recorder.record())
-        s = samples[-1]
-        # half of each pair contact to each particle, all of a wall contact: sums agree with the
-        # whole-contact booking to round-off
-        assert s.dissipated_work.sum() == pytest.approx(s.owner_dissipated_work, rel=1e-12, abs=1e-30)
-        assert s.shear_work.sum() == pytest.approx(s.owner_shear_work, rel=1e-12, abs=1e-30)
-        row = recorder.rows[-1]  # per species (Eqs. 18-21): the species sum to the total
-        species_total = row["dissipated_power_species_0"] + row["dissipated_power_species_1"]
-        assert species_total == pytest.approx(row["dissipated_power"], rel=1e-12, abs=1e-30)
-        counts = np.bincount(sim.particles.species.numpy())
-        assert row["mean_shear_power_species_1"] * counts[1] == pytest.approx(row["shear_power_species_1"], rel=1e-12)
+        s = recorder.record()
+        # per species (Eqs. 18-21): the species sum to the total (attribution itself is checked
+        # against energies from the states in tests/test_stats_onset.py)
+        row = recorder.rows[-1]
+        for name, work in (("dissipated_power", s.dissipated_work), ("shear_power", s.shear_work),
+                           ("sliding_power", s.sliding_work)):
+            species_total = row[f"{name}_species_0"] + row[f"{name}_species_1"]
+            magnitude = np.abs(work).sum() / s.interval  # e = 1: the net power can cancel
+            assert species_total == pytest.approx(row[name], rel=0, abs=1e-12 * magnitude + 1e-30)
+            assert row[f"mean_{name}_species_1"] * counts[1] == pytest.approx(row[f"{name}_species_1"], rel=1e-12)
+        assert s.sliding_work.min() >= 0.0
     budget = sim.statistics.energy_budget()
     work = budget["cumulative_input_work"]
-    lost = budget["cumulative_dissipated_work"] + budget["cumulative_rolling_work"]
-    assert work > 0 and lost > 0.5 * work
-    assert abs(budget["energy_residual"]) < 0.005 * work, budget
-    assert 0 < budget["cumulative_shear_work"] < budget["cumulative_dissipated_work"]
-    if rolling_resistance:  # Eq. 16 work is booked beside Eq. 15 and closes the budget with it
-        assert budget["cumulative_rolling_work"] > 1e-3 * budget["cumulative_dissipated_work"]
+    diss = budget["cumulative_dissipated_work"]
+    slide = budget["cumulative_sliding_work"]
+    roll = budget["cumulative_rolling_work"]
+    lost = diss + roll
+    assert work > 0 and lost > 0.2 * work
+    assert abs(budget["energy_residual"]) < RESIDUAL_LIMIT * work, budget
+    # sliding friction is a part of W_diss; the rest of W_diss is the normal law's loss plus the
+    # change of stored energy (normal and tangential springs)
+    assert slide > 0.05 * diss
+    dissipated = diss - (budget["stored_elastic"] - stored0)
+    if case == "elastic_frictional":  # e = 1: sliding is the only loss, up to the normal integrator error
+        assert abs(dissipated - slide) < 1e-6 * work  # measured 1.6e-8
     else:
-        assert budget["cumulative_rolling_work"] == 0.0
+        assert slide < diss
+        assert dissipated - slide > 0.1 * work, "the normal law dissipates too"
+    if case == "rolling":  # Eq. 16 work is booked beside Eq. 15 and closes the budget with it
+        assert roll > 1e-3 * diss
+    else:
+        assert roll == 0.0
     series = recorder.series
     assert series["dissipated_power_species_0"].sum() > 0 and series["dissipated_power_species_1"].sum() > 0
+    assert series["sliding_power_species_0"].sum() > 0 and series["sliding_power_species_1"].sum() > 0
     assert series["pair_collisions"].sum() > 100 and series["wall_collisions"].sum() > 10
     peaks = recorder.cycle_peaks(sim.config.vibration.period)
     assert len(peaks["cycle"]) == 3 and np.all(peaks["peak_pair_collision_frequency"] > 0)
-    print(f"mu_r {rolling_resistance}: energy residual {budget['energy_residual'] / work:.2e} of the input work "
-          f"{work:.3e} J; rolling work {budget['cumulative_rolling_work'] / work:.3e} of it")
+    print(f"{case}: energy residual {budget['energy_residual'] / work:.2e} of the input work {work:.3e} J; "
+          f"W_diss {diss / work:.3f}, W_slide {slide / work:.3f}, W_shear {budget['cumulative_shear_work'] / work:.3f}, "
+          f"W_roll {roll / work:.3f} of it; (W_diss - dE_stored - W_slide) / W_in {(dissipated - slide) / work:.2e}")
 
 
 def test_observables_written_with_units(tmp_path):
@@ -146,4 +175,6 @@ def test_observables_written_with_units(tmp_path):
         assert g["value"].shape == (4,) and np.all(np.diff(g["step"][()]) == 100)
         assert f["observables/energy_residual/value"].attrs["unit"] == "J"
         assert f["observables/mean_dissipated_power_species_1/value"].attrs["unit"] == "W"
+        assert f["observables/sliding_power_species_1/value"].attrs["unit"] == "W"
+        assert f["observables/cumulative_sliding_work/value"].attrs["unit"] == "J"
         assert f["observables/pair_collisions_0_1/value"].attrs["unit"] == "1"
