@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -22,8 +23,11 @@ FLAT_RMS_D = 0.05
 GRAIN_RMS_D = 0.3
 #: Without a grain diameter, only a numerically flat field [m] is flat.
 FLAT_RMS_ABS = 1e-12
-#: Significance level of the test that the peak's power is concentrated in a few directions.
-ALPHA = 0.01
+#: Nominal significance level of the test that the peak's power is concentrated in a few
+#: directions. The search for the peak (the strongest shell is tested) and the window's
+#: correlation of neighbouring pixels make the real rate higher: measured 0-2% of random fields
+#: labelled as a pattern (tools/analysis_accuracy.py), the issue's target.
+ALPHA = 0.002
 #: Labels from fewer wavelengths than this across the box are flagged (``few_wavelengths``).
 MIN_WAVELENGTHS = 5.0
 PATTERNS = ("stripes", "squares", "hexagons", "mixed")
@@ -102,16 +106,31 @@ def _max_q(p, theta):
     return max(float(np.abs(np.sum(p * np.exp(1j * m * theta))) / p.sum()) for m in (2, 4, 6)) if p.sum() > 0 else 0.0
 
 
+@lru_cache(maxsize=512)
+def critical_q(pairs: int, alpha: float = ALPHA, draws: int = 20000) -> float:
+    """(1 - alpha) quantile of max(Q2, Q4, Q6) of ``pairs`` independent exponential powers at
+    evenly spaced pair angles (a shell's +-k pairs cover half a turn; fixed seed): the null
+    distribution of :func:`angular_significance`. Large N tends to the Rayleigh law
+    P(Q > q) = 3 exp(-N q^2); few pairs have a lighter tail."""
+    n = max(int(pairs), 1)
+    rng = np.random.default_rng(12345)
+    p = rng.exponential(size=(draws, n))
+    theta = np.pi * (np.arange(n) + rng.uniform(0, 1, size=(draws, 1))) / n
+    total = p.sum(axis=1)
+    q = np.max([np.abs(np.sum(p * np.exp(1j * m * theta), axis=1)) / total for m in (2, 4, 6)], axis=0)
+    return float(np.quantile(q, 1.0 - alpha))
+
+
 def angular_significance(spectrum: SpectrumResult, alpha: float = ALPHA) -> float:
     """max_m Q_m of the radially normalised power near the peak over its critical value for a
     random field. Each pixel's power divided by its shell mean is, for a random field of any
-    radial spectrum, exponential with mean 1; Q_m of N independent such powers is then Rayleigh
-    distributed, P(Q > q) = exp(-N q^2), so q_crit = sqrt(ln(3 / alpha) / N) (three m tested),
-    N the independent +-k pairs (``SpectrumResult.independent_pairs``: the Hann window on a
-    walled axis correlates neighbouring pixels). Above 1, the peak's power is concentrated in
-    directions that noise does not give."""
+    radial spectrum, exponential with mean 1, so the null distribution is that of N independent
+    exponential powers (:func:`critical_q`), N the independent +-k pairs
+    (``SpectrumResult.independent_pairs``: the Hann window on a walled axis correlates
+    neighbouring pixels). Above 1, the peak's power is concentrated in directions that noise
+    does not give."""
     p, theta, _, pairs = _normalised_shell(spectrum)
-    return _max_q(p, theta) / np.sqrt(np.log(3.0 / alpha) / pairs)
+    return _max_q(p, theta) / critical_q(int(round(pairs)), alpha)
 
 
 def symmetry(spectrum: SpectrumResult, *, rms: float | None = None, flat_rms: float | None = None,
