@@ -67,8 +67,12 @@ def test_elastic_gas_energy_drift_consistent_with_per_collision_error(rng):
         collisions += len(np.setdiff1d(now_open, was_open))
         was_open = now_open
     drift = abs(mechanical_energy(sim) / e0 - 1)
-    per_collision = _per_collision_error(sim.config.time.dt_fraction)
+    per_collision = _per_collision_error(sim.config.time.dt_fraction)  # worst, of the impact energy
     assert collisions > 20, "the gas must collide"
     assert sim.neighbor_rebuilds > 1, "the gas moves far enough to rebuild the list"
-    assert drift < 1e-3, f"energy drift {drift:.2e}"
-    assert drift <= collisions * per_collision
+    # measured (27 collisions): drift 2.2e-5 of E0, i.e. 8.3e-7 of E0 per collision, against a worst
+    # single-collision error of 1.3e-4 of the impact energy, ~1.3e-4 E0/N = 4.8e-6 E0 here
+    assert drift < 1e-4, f"energy drift {drift:.2e}"
+    assert drift / collisions < per_collision / sim.n, "no collision errs more than an isolated one"
+    print(f"elastic gas: {collisions} collisions, drift {drift:.2e} of E0, {drift / collisions:.2e} per collision; "
+          f"bound per collision {per_collision / sim.n:.2e}")
