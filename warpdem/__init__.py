@@ -5,6 +5,7 @@ SI units throughout. The public API::
     sim = warpdem.Simulation(config, device="cuda:0")
     sim = warpdem.Simulation.from_particles(config, positions=..., diameters=..., device="cpu")
     sim.step(n); sim.run(duration=... | cycles=...); sim.state()
+    result = warpdem.run_case(config, device="cuda:0")   # headless run with outputs -> RunResult
 """
 
 import os as _os
@@ -40,6 +41,7 @@ def _source_checkout_kernels():
 
 _source_checkout_kernels()
 from .config import SimulationConfig
+from .driver import RunResult, run_case
 from .container import Box, Vibration
 from .errors import ConfigError, ContactCapacityError, ParticleInputError, SimulationError, WarpdemError
 from .layers import Layer, stratified_layers
@@ -55,10 +57,12 @@ __all__ = [
     "Layer",
     "Material",
     "ParticleInputError",
+    "RunResult",
     "Simulation",
     "SimulationConfig",
     "SimulationError",
     "Vibration",
     "WarpdemError",
+    "run_case",
     "stratified_layers",
 ]

@@ -26,6 +26,11 @@ from .errors import WarpdemError
 from .stats import INTERVAL_FIELDS
 
 
+#: Version of the checkpoint layout. 1: before versions were recorded (same arrays, loads);
+#: 2: "format" in the metadata.
+CHECKPOINT_FORMAT = 2
+
+
 class CheckpointError(WarpdemError):
     """A checkpoint is missing, unreadable or does not match the run it should resume."""
 
@@ -56,7 +61,7 @@ def save_checkpoint(sim, path, *, extra: dict | None = None) -> Path:
     wp.synchronize_device(sim.device)
     data = {name: arr.numpy() for name, arr in _arrays(sim).items()}
     meta = {
-        "step": sim.steps, "time": sim.time, "dt": sim.dt, "n": sim.n,
+        "format": CHECKPOINT_FORMAT, "step": sim.steps, "time": sim.time, "dt": sim.dt, "n": sim.n,
         "physics_hash": physics_hash(sim.config), "warpdem": __version__, "warp": wp.__version__,
         "statistics": None if sim.statistics is None else sim.statistics.state_dict(),
         "extra": extra or {},
@@ -84,6 +89,10 @@ def read_meta(path) -> dict:
                               f"{exc}); it cannot be resumed, start the run again") from None
     if not isinstance(meta, dict) or not {"step", "n", "physics_hash"} <= set(meta):
         raise CheckpointError(f"{path} is not a warpdem checkpoint (its metadata lacks step, n, physics_hash)")
+    version = meta.get("format", 1)
+    if version > CHECKPOINT_FORMAT:
+        raise CheckpointError(f"checkpoint {path} has format {version}, written by warpdem {meta.get('warpdem')}; "
+                              f"this warpdem ({__version__}) reads formats 1 to {CHECKPOINT_FORMAT}")
     return meta
 
 

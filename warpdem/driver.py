@@ -1,91 +1,53 @@
-"""Run driver: one config, one run folder, resumable.
+"""Runs: a config, a list of operations (:mod:`warpdem.operations`), in memory or in a run folder.
 
-The run folder holds ``config.yaml`` (fully resolved), ``log.txt``, ``trajectory.h5md`` (H5MD,
-see :mod:`warpdem.h5md`; ``trajectory.xdmf`` for ParaView), ``frames/`` (their segments) and
-``checkpoint.npz``. Events, in steps of the vibration clock:
+:func:`run_case` is the headless entry point (sweeps, notebooks)::
 
-- phase snapshots: ``output.snapshots_per_cycle`` frames at phases j / P of every
-  ``output.snapshot_every_cycles``-th cycle, at step round((c + j/P) T / dt);
-- landing snapshots (``output.landing_snapshots``): the floor contacts are polled 256 times
-  a cycle; a poll is airborne when they are <= 5% of the most seen in the last two cycles,
-  and the layer has landed at the first poll with at least one floor contact after at least
-  8 airborne polls (1/32 cycle), at most once per half cycle: a frame is written there. The
-  airborne minimum ignores ragged take-offs, the half-cycle refractory time single grains
-  that touch the floor during the flight;
-- observables: ``output.observables_per_cycle`` samples a cycle of container displacement,
-  drive phase, kinetic energies, centre-of-mass height, floor clearance (lowest particle
-  bottom), floor contacts, and (with
-  ``statistics: true``) the collision and energy series of :mod:`warpdem.stats`;
-- checkpoints every ``output.checkpoint_every_cycles`` cycles and at the end; each one also
-  publishes the frames and observables so far in ``trajectory.h5md``.
+    result = warpdem.run_case({"vibration": {...}, "particles": {...}, "time": {"cycles": 2}},
+                              device="cuda:0")
+    result.observables["com_height"], result.landings, result.frames.positions, result.state
+
+In memory (``run_dir=None``) nothing touches the disk: frames, observables, landings and
+statistics come back in the :class:`RunResult`. With a ``run_dir`` the same operations also
+write the run folder: ``config.yaml`` (the resolved config that is running, with its history),
+``log.txt``, ``trajectory.h5md`` (H5MD, :mod:`warpdem.h5md`; ``trajectory.xdmf`` for ParaView),
+``frames/`` (its segments) and ``checkpoint.npz``, held by a folder lock
+(:mod:`warpdem.rundir`). ``warpdem run`` is a thin caller of :class:`Run`.
+
+Each run logs to a logger of its own (``warpdem.run.<name>.<k>``, propagating to ``warpdem``
+for the console); a run folder's ``log.txt`` is a handler of that logger only, so two runs in
+one process never write into each other's logs.
 """
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 import shutil
 import sys
 import time as _time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
 
-from .budget import preflight
+from .budget import preflight, run_steps
 from .checkpoint import CheckpointError, load_checkpoint, read_meta, save_checkpoint
 from .config import SimulationConfig, physics_hash, resolved_mapping
 from .errors import ConfigError
-from .h5md import LANDING, PHASE, TrajectoryWriter, _atomic_write_text
+from .h5md import PHASE, TrajectoryWriter, _atomic_write_text
+from .operations import LandingSnapshots, Observables, StatisticsSeries, default_operations
 from .rundir import FolderLock, clear_unfinished, config_text, history_entry, history_of
 from .simulation import Simulation
+from .stats import StatisticsRecorder
 from .yaml_loader import parse_yaml
-from .stats import StatisticsRecorder, unit_of
 
 log = logging.getLogger("warpdem")
+_RUN_IDS = itertools.count()
 
-LANDING_POLLS_PER_CYCLE = 256
-LANDING_FRACTION = 0.05
-OBSERVABLE_UNITS = {"container_displacement": "m", "drive_phase": "1", "kinetic_translational": "J",
-                    "kinetic_rotational": "J", "com_height": "m", "floor_clearance": "m", "floor_contacts": "1"}
-
-
-class LandingDetector:
-    """Finds the instant the falling layer touches the floor again (see module docstring)."""
-
-    def __init__(self, polls_per_cycle=LANDING_POLLS_PER_CYCLE, fraction=LANDING_FRACTION):
-        self.polls_per_cycle = polls_per_cycle
-        self.fraction = fraction
-        self.min_airborne = max(1, polls_per_cycle // 32)
-        self.history: list[int] = []
-        self.airborne = 0  # consecutive airborne polls
-        self.last_landing_poll = -10**9
-
-    def update(self, contacts: int) -> bool:
-        """Feed one poll; True when this poll is a landing."""
-        self.history.append(int(contacts))
-        window = self.history[-2 * self.polls_per_cycle:]
-        peak = max(window)
-        poll = len(self.history) - 1
-        refractory = poll - self.last_landing_poll < self.polls_per_cycle // 2
-        if contacts >= 1 and self.airborne >= self.min_airborne and not refractory:
-            self.airborne = 0
-            self.last_landing_poll = poll
-            return True
-        if peak > 0 and contacts <= self.fraction * peak:
-            self.airborne += 1
-        else:
-            self.airborne = 0
-        return False
-
-    def state_dict(self):
-        return {"history": self.history[-2 * self.polls_per_cycle:], "airborne": self.airborne,
-                "since_landing": len(self.history) - self.last_landing_poll}
-
-    def load_state_dict(self, state):
-        self.history = list(state["history"])
-        self.airborne = state["airborne"]
-        self.last_landing_poll = len(self.history) - state["since_landing"]
+#: Layout of the driver's part of a checkpoint (``extra``): 1 = fixed keys (observables,
+#: detector, statistics_rows), 2 = one state per operation. Version 1 still loads.
+DRIVER_STATE_FORMAT = 2
 
 
 class Progress:
@@ -95,8 +57,8 @@ class Progress:
     ``step_percent`` of the run or every ``max_interval`` seconds, whichever is first.
     """
 
-    def __init__(self, total_steps, n, period, quiet=False, step_percent=5.0, max_interval=300.0):
-        self.total, self.n, self.period, self.quiet = total_steps, n, period, quiet
+    def __init__(self, total_steps, n, period, logger, quiet=False, step_percent=5.0, max_interval=300.0):
+        self.total, self.n, self.period, self.log = total_steps, n, period, logger
         self.step_percent, self.max_interval = step_percent, max_interval
         # quiet: no bar; the log lines still reach log.txt (the console handler drops INFO)
         self.tty = sys.stderr.isatty() and not quiet
@@ -131,7 +93,7 @@ class Progress:
             sys.stderr.write(f"\r[{bar}] {100 * frac:5.1f}%  {text}")
             sys.stderr.flush()
         else:
-            log.info("%5.1f%%  %s", 100 * frac, text)
+            self.log.info("%5.1f%%  %s", 100 * frac, text)
 
     def close(self):
         if self.tty and not self.closed:
@@ -139,65 +101,135 @@ class Progress:
         self.closed = True
 
 
-class Run:
-    """A configured run in a folder: ``Run(config, folder).execute()``; ``Run.resume(folder)``.
+# ---------------------------------------------------------------- results
+@dataclass
+class Frames:
+    """Frames kept in memory: step, time [s], kind (0 phase, 1 landing), drive phase, positions [m]."""
 
-    Nothing but the folder lock (``.lock``, :mod:`warpdem.rundir`) is written before the run is
-    known to start: the config is checked for what a run needs (run length, device, memory,
-    :func:`warpdem.budget.preflight`) and the particles are built first.
+    step: list = field(default_factory=list)
+    time: list = field(default_factory=list)
+    kind: list = field(default_factory=list)
+    phase: list = field(default_factory=list)
+    positions: list = field(default_factory=list)  # (N, 3) float64 arrays, container frame, wrapped
+
+    def write_frame(self, *, step, time, kind, phase, position, **_):
+        self.step.append(int(step))
+        self.time.append(float(time))
+        self.kind.append(int(kind))
+        self.phase.append(float(phase))
+        self.positions.append(np.array(position, dtype=np.float64))
+
+
+@dataclass
+class RunResult:
+    """What a run produced, as numpy data (SI units).
+
+    observables: name -> array, with "step" and "time" (operations.OBSERVABLE_UNITS);
+    landings: [{"step", "time" [s], "phase"}]; statistics: name -> array (warpdem.stats units) or
+    None; frames: the frames (in memory runs only, else None: read them from run_dir);
+    state: Simulation.state() at the end; log: the run's log lines.
     """
 
-    def __init__(self, config: SimulationConfig, run_dir, *, device=None, quiet=False, _resume=None):
-        self.config = config
-        self.run_dir = Path(run_dir)
+    config: SimulationConfig
+    steps: int
+    time: float
+    observables: dict
+    landings: list
+    statistics: dict | None
+    frames: Frames | None
+    state: dict
+    run_dir: Path | None
+    log: list
+
+
+class _ListHandler(logging.Handler):
+    def __init__(self):
+        super().__init__(logging.INFO)
+        self.lines: list[str] = []
+
+    def emit(self, record):
+        self.lines.append(record.getMessage())
+
+
+# ---------------------------------------------------------------- the run
+class Run:
+    """One run of a config: in memory (``run_dir=None``) or in a run folder; ``execute()`` runs it.
+
+    In a folder, nothing but the folder lock (``.lock``) is written before the run is known to
+    start: the config is checked for what a run needs (run length, device, memory,
+    :func:`warpdem.budget.preflight`) and the particles are built first. ``Run.resume(folder)``
+    continues a folder's run from its last checkpoint.
+
+    Args:
+        operations: the list to walk; default :func:`warpdem.operations.default_operations`.
+    """
+
+    def __init__(self, config: SimulationConfig, run_dir=None, *, device=None, quiet=False, operations=None,
+                 _resume=None):
+        self.config = config if isinstance(config, SimulationConfig) else SimulationConfig.from_mapping(config)
+        config = self.config
+        self.run_dir = None if run_dir is None else Path(run_dir)
         self.quiet = quiet
+        self.log = logging.getLogger(f"warpdem.run.{config.name}.{next(_RUN_IDS)}")
+        self.log.setLevel(logging.INFO)
+        self._memory_log = _ListHandler()
+        self.log.addHandler(self._memory_log)
         device = device or config.device
-        created = not self.run_dir.exists()
-        self.run_dir.mkdir(parents=True, exist_ok=True)
-        self._lock = _resume["lock"] if _resume else FolderLock(self.run_dir)
+        self._lock = None
+        created = self.run_dir is not None and not self.run_dir.exists()
         try:
-            if not _resume and (self.run_dir / "checkpoint.npz").exists():
-                raise CheckpointError(f"{self.run_dir} already holds a run; use --resume {self.run_dir} or another --out")
+            if self.run_dir is not None:
+                self.run_dir.mkdir(parents=True, exist_ok=True)
+                self._lock = _resume["lock"] if _resume else FolderLock(self.run_dir)
+                if not _resume and (self.run_dir / "checkpoint.npz").exists():
+                    raise CheckpointError(
+                        f"{self.run_dir} already holds a run; use --resume {self.run_dir} or another --out")
             preflight(config, device)
             self.sim = Simulation(config, device=device, statistics=config.statistics)
         except BaseException:
-            self._lock.release()
+            if self._lock is not None:
+                self._lock.release()
             if created and not any(p.name != ".lock" for p in self.run_dir.iterdir()):
                 shutil.rmtree(self.run_dir, ignore_errors=True)  # leave no empty folder behind
+            self.log.removeHandler(self._memory_log)
             raise
-        if not _resume:
+        sim = self.sim
+        self.period = config.vibration.period
+        self.total_steps = run_steps(config, sim.dt)
+        self.steps_per_cycle = self.period / sim.dt if math.isfinite(self.period) else math.inf
+        recorder = StatisticsRecorder(sim.statistics) if sim.statistics is not None else None
+        self.operations = operations if operations is not None else default_operations(
+            config, self.steps_per_cycle, statistics_recorder=recorder, checkpoints=self.run_dir is not None)
+        self.writer = None
+        self.frames = Frames()
+        self._log_handler = None
+        if self.run_dir is not None:
+            self._open_folder(_resume)
+        self.log.info("run %s: %d particles, dt %.4g s, %d steps (%s steps/cycle), device %s", config.name, sim.n,
+                      sim.dt, self.total_steps, f"{self.steps_per_cycle:.0f}", sim.device)
+
+    def _open_folder(self, resume):
+        config, sim = self.config, self.sim
+        if not resume:
             removed = clear_unfinished(self.run_dir)
             history = [history_entry("started", 0)]
         else:
-            history = _resume["history"] + [history_entry("resumed", _resume["step"], _resume["overrides"])]
-        config_path = self.run_dir / "config.yaml"
+            removed = []
+            history = resume["history"] + [history_entry("resumed", resume["step"], resume["overrides"])]
         self.config_text = config_text(resolved_mapping(config), history)
-        _atomic_write_text(config_path, self.config_text)
-        self._log_handler = logging.FileHandler(self.run_dir / "log.txt", mode="a" if _resume else "w")
+        _atomic_write_text(self.run_dir / "config.yaml", self.config_text)
+        self._log_handler = logging.FileHandler(self.run_dir / "log.txt", mode="a" if resume else "w")
         self._log_handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
         self._log_handler.setLevel(logging.INFO)
-        log.addHandler(self._log_handler)
-        if log.getEffectiveLevel() > logging.INFO:
-            log.setLevel(logging.INFO)  # the file gets INFO; the console handler filters by itself
-        if not _resume and removed:
-            log.info("removed %s left by a run that never reached a checkpoint", ", ".join(removed))
-        sim = self.sim
-        vib = config.vibration
-        self.period = vib.period
-        self.total_steps = _total_steps(config, sim.dt)
-        self.steps_per_cycle = self.period / sim.dt if math.isfinite(self.period) else math.inf
+        self.log.addHandler(self._log_handler)
+        if removed:
+            self.log.info("removed %s left by a run that never reached a checkpoint", ", ".join(removed))
         self.writer = TrajectoryWriter(
             self.run_dir, diameter=2 * sim.particles.radius.numpy(), species=sim.particles.species.numpy(),
             box_edges=config.box.lengths, periodic=(*config.box.periodic, False),
             config_yaml=self.config_text, compression=config.output.compression,
             velocities=config.output.velocities,
         )
-        self.recorder = StatisticsRecorder(sim.statistics) if sim.statistics is not None else None
-        self.detector = LandingDetector()
-        self.observables: dict[str, list] = {"step": [], "time": []}
-        self._mass = sim.particles.mass.numpy()
-        log.info("run %s: %d particles, dt %.4g s, %d steps (%s steps/cycle), device %s", config.name, sim.n,
-                 sim.dt, self.total_steps, f"{self.steps_per_cycle:.0f}", sim.device)
 
     # ---------------------------------------------------------------- resume
     @classmethod
@@ -236,8 +268,8 @@ class Run:
                 raise ConfigError(f"{run_dir} ran without statistics; they cannot be switched on at a resume "
                                   f"(their sums would miss the cycles before it): start a new run with "
                                   f"statistics: true")
-            steps = _total_steps(config, meta["dt"])
-            if steps <= meta["step"]:
+            steps = run_steps(config, meta["dt"])
+            if steps is not None and steps <= meta["step"]:
                 raise ConfigError(f"{run_dir} is already at step {meta['step']} of the {steps} that "
                                   f"{'the overrides ask for' if overrides else 'its config asks for'}: "
                                   f"nothing to run; raise time.cycles or time.duration with --set")
@@ -249,158 +281,114 @@ class Run:
         meta = load_checkpoint(run.sim, ckpt)
         extra = meta["extra"]
         run.writer.discard_uncommitted(extra["segments"])
-        run.observables = {k: list(v) for k, v in extra["observables"].items()}
-        run.detector.load_state_dict(extra["detector"])
-        if run.sim.statistics is not None:
-            run.recorder = StatisticsRecorder(run.sim.statistics, rows=extra.get("statistics_rows", []))
-        log.info("resumed %s at step %d (t = %.6g s)%s", run_dir, run.sim.steps, run.sim.time,
-                 "".join(f" --set {o}" for o in overrides))
+        run._load_operations(extra)
+        run.log.info("resumed %s at step %d (t = %.6g s)%s", run_dir, run.sim.steps, run.sim.time,
+                     "".join(f" --set {o}" for o in overrides))
         return run
 
+    def _load_operations(self, extra):
+        states = extra.get("operations")
+        if extra.get("format", 1) < 2:  # format 1: fixed keys
+            states = {"observables": {"series": extra["observables"]},
+                      "landing": {"detector": extra["detector"], "landings": []},
+                      "statistics": {"rows": extra.get("statistics_rows", [])}}
+        elif extra["format"] > DRIVER_STATE_FORMAT:
+            raise CheckpointError(f"the checkpoint's driver state has format {extra['format']}, this warpdem "
+                                  f"reads up to {DRIVER_STATE_FORMAT}: resume it with a newer warpdem")
+        for op in self.operations:
+            if op.name in states:
+                op.load_state_dict(states[op.name])
+
     # ---------------------------------------------------------------- loop
-    def execute(self):
+    def execute(self) -> RunResult:
+        """Run to the end of the run length; returns the results."""
         sim, cfg = self.sim, self.config
-        if sim.steps == 0 and cfg.time.settle_time > 0:
-            log.info("settling %.4g s with damping %.4g 1/s", cfg.time.settle_time, cfg.time.settle_damping)
-            sim.settle(cfg.time.settle_time, damping_rate=cfg.time.settle_damping)
-        if sim.steps == 0:
-            self._frame(PHASE)
-            self._sample()
-        progress = Progress(self.total_steps, sim.n, self.period, quiet=self.quiet)
-        progress.update(sim)  # a first line at once
-        schedules = self._schedules()
         try:
+            if sim.steps == 0:
+                if cfg.time.settle_time > 0:
+                    self.log.info("settling %.4g s with damping %.4g 1/s", cfg.time.settle_time,
+                                  cfg.time.settle_damping)
+                    sim.settle(cfg.time.settle_time, damping_rate=cfg.time.settle_damping)
+                self.write_frame(PHASE)  # the initial state
+                for op in self.operations:
+                    op.start(self)
+            progress = Progress(self.total_steps, sim.n, self.period, self.log, quiet=self.quiet)
+            progress.update(sim)  # a first line at once
             while sim.steps < self.total_steps:
-                target = min(min(s.next(sim.steps) for s in schedules.values()), self.total_steps)
+                target = min(min(op.trigger.next(sim.steps) for op in self.operations), self.total_steps)
                 sim.step(target - sim.steps)
-                now = sim.steps
-                if schedules["landing"].due(now) and self.detector.update(sim.floor_contacts()):
-                    self._frame(LANDING)
-                if schedules["phase"].due(now):
-                    self._frame(PHASE)
-                if schedules["observables"].due(now):
-                    self._sample()
-                if schedules["checkpoint"].due(now) and now < self.total_steps:
-                    self.checkpoint()
+                for op in self.operations:
+                    if op.trigger.due(sim.steps):
+                        op.act(self)
                 progress.update(sim)
-            if self.observables["step"][-1] != sim.steps:
-                self._sample()
-            self.checkpoint()
+            for op in self.operations:
+                op.finish(self)
             progress.update(sim, force=True)
             progress.close()
-            log.info("finished %s: %d steps, t = %.6g s", cfg.name, sim.steps, sim.time)
+            self.log.info("finished %s: %d steps, t = %.6g s", cfg.name, sim.steps, sim.time)
         finally:
-            progress.close()
+            self.close()
+        return self.result()
+
+    def close(self):
+        """Release the folder (trajectory writer, log file, lock); idempotent."""
+        if self.writer is not None:
             self.writer.close()
-            log.removeHandler(self._log_handler)
+        if self._log_handler is not None:
+            self.log.removeHandler(self._log_handler)
             self._log_handler.close()
+            self._log_handler = None
+        if self._lock is not None:
             self._lock.release()
-        return self.run_dir
+        self.log.removeHandler(self._memory_log)  # the lines stay in self._memory_log.lines
 
-    def checkpoint(self):
-        # segment closed before the checkpoint, trajectory published after it: the published
-        # trajectory is never ahead of checkpoint.npz (docs/output.md, crash safety)
-        self.writer.close_segment()
-        extra = {"segments": len(self.writer.segments), "observables": self.observables,
-                 "detector": self.detector.state_dict()}
-        if self.recorder is not None:
-            extra["statistics_rows"] = self.recorder.rows
-        save_checkpoint(self.sim, self.run_dir / "checkpoint.npz", extra=_jsonable(extra))
-        self.writer.publish(self._observable_arrays())
+    def result(self) -> RunResult:
+        ops = {op.name: op for op in self.operations}
+        observables = ops["observables"].arrays() if isinstance(ops.get("observables"), Observables) else {}
+        landing = ops.get("landing")
+        stats = ops.get("statistics")
+        return RunResult(
+            config=self.config, steps=self.sim.steps, time=self.sim.time, observables=observables,
+            landings=list(landing.landings) if isinstance(landing, LandingSnapshots) else [],
+            statistics=stats.recorder.series if isinstance(stats, StatisticsSeries) and stats.recorder.rows else None,
+            frames=self.frames if self.writer is None else None, state=self.sim.state(), run_dir=self.run_dir,
+            log=list(self._memory_log.lines),
+        )
 
-    # ---------------------------------------------------------------- pieces
-    def _schedules(self):
-        out = self.config.output
-        spc = self.steps_per_cycle
-        if not math.isfinite(spc):  # no vibration: time-based equivalents of one "cycle" = 1e4 steps
-            spc = 1e4
-        phase_times = []
-        if out.snapshots_per_cycle > 0:
-            phase_times = [(j / out.snapshots_per_cycle) for j in range(out.snapshots_per_cycle)]
-        return {
-            "phase": _CycleSchedule(spc, phase_times, every=out.snapshot_every_cycles),
-            "observables": _CycleSchedule(spc, [j / out.observables_per_cycle for j in range(out.observables_per_cycle)]),
-            "landing": _CycleSchedule(spc, [j / LANDING_POLLS_PER_CYCLE for j in range(LANDING_POLLS_PER_CYCLE)])
-            if out.landing_snapshots else _Never(),
-            "checkpoint": _CycleSchedule(spc * out.checkpoint_every_cycles, [0.0])
-            if out.checkpoint_every_cycles > 0 else _Never(),
-        }
+    # ---------------------------------------------------------------- sinks
+    def phase(self) -> float:
+        """Drive phase t / T mod 1 (0 at rest)."""
+        return (self.sim.time / self.period) % 1.0 if math.isfinite(self.period) else 0.0
 
-    def _frame(self, kind):
+    def write_frame(self, kind: int):
+        """A frame of the current state (kind: h5md.PHASE or h5md.LANDING) into the run's sink."""
         sim = self.sim
         s = sim.state()
-        phase = (sim.time / self.period) % 1.0 if math.isfinite(self.period) else 0.0
-        self.writer.write_frame(step=sim.steps, time=sim.time, kind=kind, phase=phase, position=s["position"],
-                                velocity=s["velocity"], angular_velocity=s["angular_velocity"])
+        sink = self.writer if self.writer is not None else self.frames
+        sink.write_frame(step=sim.steps, time=sim.time, kind=kind, phase=self.phase(), position=s["position"],
+                         velocity=s["velocity"], angular_velocity=s["angular_velocity"])
 
-    def _sample(self):
-        sim = self.sim
-        trans, rot = sim.kinetic_energy()
-        z = sim.particles.position.numpy()[:, 2]
-        radius = sim.particles.radius.numpy()
-        vib = self.config.vibration
-        row = {
-            "container_displacement": float(vib.displacement(sim.time)),
-            "drive_phase": (sim.time / self.period) % 1.0 if math.isfinite(self.period) else 0.0,
-            "kinetic_translational": trans,
-            "kinetic_rotational": rot,
-            "com_height": float(np.sum(self._mass * z) / self._mass.sum()),
-            "floor_clearance": float(np.min(z - radius)),
-            "floor_contacts": sim.floor_contacts(),
-        }
-        self.observables["step"].append(sim.steps)
-        self.observables["time"].append(sim.time)
-        for key, value in row.items():
-            self.observables.setdefault(key, []).append(value)
-        if self.recorder is not None and sim.steps > 0:
-            self.recorder.record()
-
-    def _observable_arrays(self):
-        obs = self.observables
-        out = {}
-        for key, unit in OBSERVABLE_UNITS.items():
-            out[key] = (obs["step"], obs["time"], obs[key], unit)
-        if self.recorder is not None and self.recorder.rows:
-            series = self.recorder.series
-            for key, values in series.items():
-                if key not in ("step", "time"):
-                    out[f"statistics/{key}"] = (series["step"], series["time"], values, unit_of(key))
-        return out
+    def checkpoint(self):
+        """Checkpoint the run folder; then publish the trajectory (never ahead of the checkpoint)."""
+        if self.writer is None:
+            return
+        self.writer.close_segment()
+        extra = {"format": DRIVER_STATE_FORMAT, "segments": len(self.writer.segments),
+                 "operations": {op.name: op.state_dict() for op in self.operations}}
+        save_checkpoint(self.sim, self.run_dir / "checkpoint.npz", extra=_jsonable(extra))
+        published = {}
+        for op in self.operations:
+            if hasattr(op, "for_writer"):
+                published.update(op.for_writer())
+        self.writer.publish(published)
 
 
-class _CycleSchedule:
-    """Steps round((c + f) * steps_per_cycle) for cycles c (every ``every``-th) and fractions f."""
+def run_case(config, *, device=None, run_dir=None, operations=None, quiet=True) -> RunResult:
+    """Run a config (SimulationConfig or mapping) to the end of its run length; returns a RunResult.
 
-    def __init__(self, steps_per_cycle, fractions, every=1):
-        self.spc, self.fractions, self.every = steps_per_cycle, sorted(fractions), max(1, every)
-
-    def _step(self, cycle, frac):
-        return int(round((cycle + frac) * self.spc))
-
-    def next(self, now):
-        cycle = int(now // self.spc) - 1
-        while True:
-            if cycle % self.every == 0:
-                for frac in self.fractions:
-                    s = self._step(cycle, frac)
-                    if s > now:
-                        return s
-            cycle += 1
-
-    def due(self, now):
-        cycle = int(now // self.spc)
-        for c in (cycle - 1, cycle, cycle + 1):
-            if c >= 0 and c % self.every == 0 and any(self._step(c, f) == now for f in self.fractions):
-                return True
-        return False
-
-
-class _Never:
-    def next(self, now):
-        return 2**62
-
-    def due(self, now):
-        return False
+    ``run_dir=None`` (default) runs in memory; a folder gives the run folder of ``warpdem run``.
+    """
+    return Run(config, run_dir, device=device, quiet=quiet, operations=operations).execute()
 
 
 def _read_config_text(path):
@@ -412,15 +400,6 @@ def _read_config_text(path):
         return raw.decode("utf-8")
     except UnicodeDecodeError:
         raise ConfigError(f"{path} is damaged (not UTF-8 text); it cannot be resumed") from None
-
-
-def _total_steps(config, dt):
-    t = config.time
-    if t.cycles is not None:
-        return int(round(t.cycles * config.vibration.period / dt))
-    if t.duration is not None:
-        return int(round(t.duration / dt))
-    raise ConfigError("the config gives no run length: set time.cycles or time.duration [s]")
 
 
 def _jsonable(obj):

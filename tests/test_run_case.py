@@ -1,0 +1,120 @@
+"""The headless entry point: runs in memory, independent of each other, equal to folder runs."""
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+import warpdem
+from warpdem.checkpoint import CHECKPOINT_FORMAT, CheckpointError, read_meta
+from warpdem.config import load_mapping
+from warpdem.driver import Run
+from warpdem.h5md import Trajectory
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def mapping(gamma=2.5, cycles=0.3, name="case"):
+    """162 spheres (2 lattice layers of 9 x 9) at 400 Hz: about 10k steps a cycle."""
+    m = load_mapping(ROOT / "configs" / "quickstart.yaml")
+    m["name"] = name
+    m["vibration"] = {"gamma": gamma, "frequency": 400.0}
+    m["particles"]["layers"] = [{"diameter": 1.6e-4, "count": 2, "species": 0}]
+    m["time"] = {"cycles": cycles}
+    m["output"] = {"snapshots_per_cycle": 4, "observables_per_cycle": 16, "checkpoint_every_cycles": 0.1}
+    return m
+
+
+@pytest.fixture(scope="module")
+def two_cases():
+    a = warpdem.run_case(mapping(gamma=2.0, name="a"), device="cpu")
+    b = warpdem.run_case(mapping(gamma=3.5, name="b"), device="cpu")
+    return a, b
+
+
+def test_two_cases_in_one_process_are_independent(two_cases):
+    a, b = two_cases
+    assert a.run_dir is None and b.run_dir is None  # in memory
+    assert a.config.vibration.gamma(9.81) == pytest.approx(2.0) and b.config.vibration.gamma(9.81) == pytest.approx(3.5)
+    # the drives differ, so do the container displacements sampled at the same steps
+    assert np.array_equal(a.observables["step"], b.observables["step"])
+    ratio = np.max(np.abs(b.observables["container_displacement"])) / np.max(np.abs(a.observables["container_displacement"]))
+    assert ratio == pytest.approx(3.5 / 2.0, rel=1e-6)
+    # each log holds its own run only
+    assert any(line.startswith("run a:") for line in a.log) and not any("run b:" in line for line in a.log)
+    assert any(line.startswith("run b:") for line in b.log) and not any("run a:" in line for line in b.log)
+    assert a.log[-1].startswith("finished a") and b.log[-1].startswith("finished b")
+
+
+def test_in_memory_results_hold_frames_observables_and_state(two_cases):
+    a, _ = two_cases
+    n = len(a.state["diameter"])
+    assert n == 162 and a.steps == a.observables["step"][-1]
+    # frames: the initial state plus 4 phases a cycle for 0.3 cycles (phases 0, 0.25), plus landings
+    kinds = np.array(a.frames.kind)
+    assert np.count_nonzero(kinds == 0) == 2 and len(a.frames.positions) == len(kinds)
+    assert a.frames.positions[0].shape == (n, 3)
+    np.testing.assert_array_equal(a.frames.positions[-1] if a.frames.step[-1] == a.steps else a.state["position"],
+                                  a.state["position"])
+
+
+def test_in_memory_run_equals_the_folder_run(tmp_path, two_cases):
+    a, _ = two_cases
+    folder = warpdem.run_case(mapping(gamma=2.0, name="a"), device="cpu", run_dir=tmp_path / "a")
+    assert folder.frames is None and folder.run_dir == tmp_path / "a"
+    for key, values in a.observables.items():
+        np.testing.assert_array_equal(folder.observables[key], values)  # bitwise, CPU
+    np.testing.assert_array_equal(folder.state["position"], a.state["position"])
+    with Trajectory(tmp_path / "a") as traj:
+        assert list(traj.step) == a.frames.step
+        np.testing.assert_allclose(traj.positions[len(a.frames.step) - 1], a.frames.positions[-1], atol=2e-9)
+
+
+def test_checkpoint_of_the_older_driver_format_resumes(tmp_path):
+    """A checkpoint whose driver state has the fixed keys of format 1 resumes as the current one does."""
+    Run(warpdem.SimulationConfig.from_mapping(mapping(cycles=0.15)), tmp_path / "new", device="cpu",
+        quiet=True).execute()
+    shutil.copytree(tmp_path / "new", tmp_path / "old")
+    ckpt = tmp_path / "old" / "checkpoint.npz"
+    with np.load(ckpt) as data:
+        arrays = dict(data)
+    meta = json.loads(bytes(arrays["meta"]).decode())
+    ops = meta["extra"]["operations"]
+    meta.pop("format")  # checkpoint format 1 had no version
+    meta["extra"] = {"segments": meta["extra"]["segments"], "observables": ops["observables"]["series"],
+                     "detector": ops["landing"]["detector"]}
+    arrays["meta"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
+    np.savez(ckpt, **arrays)
+    assert "format" not in read_meta(ckpt)
+    results = [Run.resume(tmp_path / name, device="cpu", quiet=True, overrides=["time.cycles=0.3"]).execute()
+               for name in ("new", "old")]
+    assert results[0].steps == results[1].steps > 0
+    for key, values in results[0].observables.items():
+        np.testing.assert_array_equal(results[1].observables[key], values)
+    np.testing.assert_array_equal(results[1].state["position"], results[0].state["position"])
+
+
+def test_checkpoint_of_a_newer_format_is_refused_naming_both(tmp_path):
+    run = Run(warpdem.SimulationConfig.from_mapping(mapping(cycles=0.05)), tmp_path / "r", device="cpu", quiet=True)
+    run.execute()
+    ckpt = tmp_path / "r" / "checkpoint.npz"
+    with np.load(ckpt) as data:
+        arrays = dict(data)
+    meta = json.loads(bytes(arrays["meta"]).decode())
+    meta["format"] = CHECKPOINT_FORMAT + 1
+    arrays["meta"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
+    np.savez(ckpt, **arrays)
+    with pytest.raises(CheckpointError, match=rf"format {CHECKPOINT_FORMAT + 1}.*formats 1 to {CHECKPOINT_FORMAT}"):
+        read_meta(ckpt)
+
+
+def test_statistics_switched_on_at_resume_is_refused_up_front(tmp_path):
+    from warpdem.errors import ConfigError
+
+    Run(warpdem.SimulationConfig.from_mapping(mapping(cycles=0.05)), tmp_path / "r", device="cpu", quiet=True).execute()
+    with pytest.raises(ConfigError, match="cannot be switched on at a resume"):
+        Run.resume(tmp_path / "r", device="cpu", quiet=True, overrides=["statistics=true", "time.cycles=0.1"])
+    assert not (tmp_path / "r" / "log.txt").read_text().count("resumed")
