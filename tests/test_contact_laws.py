@@ -5,6 +5,7 @@ import pytest
 import warp as wp
 
 from warpdem.kernels.contact_laws import coulomb_tangential, hysteretic_normal
+from warpdem.materials import hysteretic_restitution
 
 
 @wp.kernel
@@ -65,15 +66,18 @@ def test_partial_unload_reloads_on_k_u_line_up_to_envelope():
     assert abs(rejoined - SMAX) < 2 * (reload[1] - reload[0])
 
 
-def test_energy_loss_of_a_full_cycle_matches_e_squared():
-    """Work recovered on unloading / work stored on loading = K_l/K_u = e^2 (to the floor branch)."""
+@pytest.mark.parametrize("e", [0.9, 0.5, 0.1])
+def test_energy_recovered_in_a_full_cycle_is_e_law_squared(e):
+    """Work recovered on unloading / work stored on loading: e^2 along K_u plus the 1e-3 floor
+    line's share, hysteretic_restitution(e)^2 (1 + 4.4e-5 times e^2 at e = 0.9, 1.098 at 0.1).
+    Measured against the closed form: 1.1e-11 (0.9), 9.9e-11 (0.5), 4.5e-9 (0.1)."""
     up = np.linspace(0, SMAX, 20001)
     down = np.linspace(SMAX, 0, 200001)
-    F_up = normal_history(up[1:], K, E)
-    F_down = normal_history(np.concatenate([up[1:], down[1:]]), K, E)[len(up) - 1:]
+    F_up = normal_history(up[1:], K, e)
+    F_down = normal_history(np.concatenate([up[1:], down[1:]]), K, e)[len(up) - 1:]
     w_in = np.trapezoid(np.concatenate([[0], F_up]), up)
     w_out = -np.trapezoid(np.concatenate([[F_up[-1]], F_down]), down)
-    assert w_out / w_in == pytest.approx(E**2, rel=2e-3)  # the 1e-3 floor adds ~1e-3 e^2
+    assert w_out / w_in == pytest.approx(hysteretic_restitution(e) ** 2, rel=2e-8)
 
 
 @wp.kernel

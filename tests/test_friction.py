@@ -32,7 +32,7 @@ def _resting_sphere(v0, *, duration):
     k_wall = probe.particles.wall_stiffness.numpy()[0]
     z = 0.5 * D - m * 9.81 / k_wall  # static overlap: the floor carries the weight from step 0
     sim = warpdem.Simulation.from_particles(cfg, positions=[[2 * D, 2 * D, z]], diameters=[D],
-                                            velocities=[[v0, 0, 0]], device="cpu", overlap_tolerance=1e-3)
+                                            velocities=[[v0, 0, 0]], device="cpu")
     times, vx, slip = [], [], []
     steps = int(duration / sim.dt)
     for _ in range(steps // 50):

@@ -3,6 +3,8 @@
 import numpy as np
 import pytest
 
+from warpdem.materials import hysteretic_restitution
+
 from impacts import pair_impacts, wall_impacts
 
 SPEEDS = [0.01, 0.1, 1.0]
@@ -49,3 +51,22 @@ def test_spring_dashpot_restitution_converges_first_order():
     assert abs(errs[0.005].mean()) < 0.5 * abs(errs[0.02].mean())
     v_in, v_out, _ = wall_impacts(SPEEDS, e=0.9, model="spring_dashpot")
     assert np.max(np.abs(-v_out[:, 2] / v_in[:, 2] / 0.9 - 1)) < TOL
+
+
+@pytest.mark.parametrize("e", [0.01, 0.1])
+def test_small_restitution_resolved_by_the_automatic_step(e):
+    """Unloading is stiffer than loading by 1/e^2; below e = 0.5 the automatic step shrinks by e/0.5.
+
+    The law's own restitution includes the 1e-3 floor branch (e_law = 0.0332 for e = 0.01,
+    0.1048 for e = 0.1; warpdem.materials.hysteretic_restitution). Measured worst |e/e_law - 1|
+    over 75 onset phases: 7e-6 (0.01) and 8.9e-5 (0.1); with the loading-branch step t_c/50 it was
+    1.1 (0.01: measured 0.032-0.070) and 8.1e-3 (0.1).
+    """
+    v_in, v_out, sim = wall_impacts(SPEEDS, e=e)
+    ratio = -v_out[:, 2] / v_in[:, 2]
+    e_law = hysteretic_restitution(e)
+    assert np.max(np.abs(ratio / e_law - 1)) < 5e-4, f"worst {np.max(np.abs(ratio / e_law - 1)):.2e}"
+    assert np.min(np.abs(ratio / e - 1)) > 0.04, "the floor branch is resolved, not a time-step artefact"
+    # the unloading half period e t_c holds as many steps as t_c/50 holds at e = 0.5
+    assert sim.dt == pytest.approx(sim.config.time.dt_fraction * e / 0.5 * sim.contact_time, rel=1e-12)
+

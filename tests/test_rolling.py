@@ -24,7 +24,7 @@ def _rolling_sphere(v0, *, duration, mu_r=MU_R):
     z = 0.5 * D - m * G / k_wall  # static overlap: the floor carries the weight from step 0
     sim = warpdem.Simulation.from_particles(
         cfg, positions=[[2 * D, 2 * D, z]], diameters=[D], velocities=[[v0, 0, 0]],
-        angular_velocities=[[0, v0 / (0.5 * D), 0]], device="cpu", overlap_tolerance=1e-3, statistics=True,
+        angular_velocities=[[0, v0 / (0.5 * D), 0]], device="cpu", statistics=True,
     )
     ke0 = sum(sim.kinetic_energy())
     times, vx = [], []
@@ -49,6 +49,7 @@ def test_rolling_sphere_decelerates_at_five_sevenths_mu_r_g_and_stops():
     lost = ke0 - sum(sim.kinetic_energy())
     assert sample.rolling_work.sum() == pytest.approx(lost, rel=0.01)
     assert sample.shear_work.sum() < 1e-2 * lost
+    assert sample.sliding_work.sum() == 0.0, "the contact never slips"
     budget = sim.statistics.energy_budget()
     assert abs(budget["energy_residual"]) < 1e-4 * lost
 
