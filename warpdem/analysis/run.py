@@ -61,6 +61,19 @@ def _read(run_dir: Path):
     return f, f.positions, info
 
 
+#: Final values [J] written to summary.json["energy"] for runs with statistics (docs/statistics.md).
+ENERGY_SERIES = ("cumulative_input_work", "cumulative_dissipated_work", "cumulative_sliding_work",
+                 "cumulative_shear_work", "cumulative_rolling_work", "energy_residual")
+
+
+def _energy_summary(f):
+    """Final cumulative energy terms [J] of a run with statistics; None without statistics."""
+    names = set(f.observable_names())
+    out = {name: float(f.observable(f"statistics/{name}")[2][-1])
+           for name in ENERGY_SERIES if f"statistics/{name}" in names}
+    return out or None
+
+
 def _frequency(f):
     import yaml
 
@@ -108,6 +121,7 @@ def analyze_run(run_dir, *, resolution=None, frames="landing") -> Path:
             rows.append(row)
             profiles.append(seg)
         temporal = _temporal(positions, info, resolution)
+        energy = _energy_summary(f)
     finally:
         f.close()
     _write_csv(out / "landings.csv", rows)
@@ -131,6 +145,7 @@ def analyze_run(run_dir, *, resolution=None, frames="landing") -> Path:
         "labels": dict(Counter(r["label"] for r in rows)),
         "median": medians,
         "units": dict(COLUMNS), "temporal_response_by_phase": temporal,
+        "energy": energy,  # J; W_slide (sliding friction) is a part of W_diss, W_shear (Eq. 17) is not
     }
     (out / "summary.json").write_text(jsonio.dumps(summary, indent=2))  # NaN -> null: strict JSON
     return out
