@@ -76,3 +76,22 @@ def test_sliding_series_reach_observables_and_analysis_summary(tmp_path):
     energy = json.loads((out / "analysis" / "summary.json").read_text())["energy"]
     assert energy["cumulative_sliding_work"] == slide[-1]
     assert energy["cumulative_dissipated_work"] == diss[-1]
+
+
+def test_checkpoint_from_before_the_sliding_series_resumes_with_it_at_zero(tmp_path):
+    sim = _agitated()
+    sim.step(500)
+    save_checkpoint(sim, tmp_path / "new.npz")
+    data = dict(np.load(tmp_path / "new.npz"))
+    del data["stats_work_slide"]  # what a checkpoint written before the series holds
+    meta = json.loads(bytes(data["meta"]).decode())
+    del meta["statistics"]["cumulative_sliding"]
+    data["meta"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
+    np.savez(tmp_path / "old.npz", **data)
+    resumed = _agitated()
+    load_checkpoint(resumed, tmp_path / "old.npz")
+    resumed.step(500)
+    sim.step(500)
+    a, b = sim.statistics.sample(), resumed.statistics.sample()
+    assert np.array_equal(a.dissipated_work, b.dissipated_work), "everything else resumes bitwise"
+    assert 0 < b.sliding_work.sum() < a.sliding_work.sum(), "sliding work restarted from zero at the resume"

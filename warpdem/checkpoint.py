@@ -31,6 +31,10 @@ from .stats import INTERVAL_FIELDS
 CHECKPOINT_FORMAT = 2
 
 
+#: Statistics accumulators newer than some checkpoints of the same format: absent ones start at zero.
+STATS_ADDED_LATER = ("stats_work_slide",)
+
+
 class CheckpointError(WarpdemError):
     """A checkpoint is missing, unreadable or does not match the run it should resume."""
 
@@ -111,6 +115,9 @@ def load_checkpoint(sim, path) -> dict:
         with np.load(path) as data:
             for name, arr in _arrays(sim).items():
                 if name not in data:
+                    if name in STATS_ADDED_LATER and "stats_work_diss" in data:
+                        arr.zero_()  # statistics accumulator newer than the checkpoint: restarts from zero
+                        continue
                     raise CheckpointError(f"checkpoint {path} lacks '{name}' (statistics on now but off then?)")
                 values = data[name]
                 if values.shape != tuple(arr.shape) + tuple(getattr(arr.dtype, "_shape_", ())):

@@ -181,7 +181,7 @@ class Statistics:
         self._last_time = state["last_time"]
         self.cumulative_dissipated = state["cumulative_dissipated"]
         self.cumulative_shear = state["cumulative_shear"]
-        self.cumulative_sliding = state["cumulative_sliding"]
+        self.cumulative_sliding = state.get("cumulative_sliding", 0.0)  # absent in older checkpoints
         self.cumulative_rolling = state["cumulative_rolling"]
         self.cumulative_input = state["cumulative_input"]
         self._e0 = tuple(state["e0"]) if state["e0"] is not None else None
