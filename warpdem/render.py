@@ -123,8 +123,13 @@ class FrameRenderer:
             self._cloud.points = x
             self._cloud["radius"][:] = r
             self._cloud["colour"][:] = colour
-            self._cloud.Modified()
             self._actor.mapper.scalar_range = clim  # also sets the lookup table's range
+            if "__rgba__" in self._cloud.point_data:  # pyvista colours from the RGBA it mapped at add_mesh
+                from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+
+                rgba = self._actor.mapper.lookup_table.MapScalars(numpy_to_vtk(colour, deep=True), 0, -1)
+                self._cloud["__rgba__"][:] = vtk_to_numpy(rgba).reshape(len(x), 4) / 255.0
+            self._cloud.Modified()
         cam = p.camera
         p.enable_parallel_projection()
         if view == "top":
@@ -143,6 +148,7 @@ class FrameRenderer:
             cam.position = (1.6 * Lx, -1.2 * Ly, 1.1 * max(Lx, Ly))
             cam.up = (0.0, 0.0, 1.0)
         cam.clipping_range = (1e-6 * max(Lx, Ly), 100 * max(Lx, Ly, Lz))
+        p.render_window.Render()  # pyvista's render() does nothing before show(): a reused plotter kept its first picture
         image = p.screenshot(filename=None, return_img=True)
         if path is not None:
             _save_png(path, image)
