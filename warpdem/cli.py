@@ -52,6 +52,9 @@ def _parser():
     render.add_argument("--frames", choices=["landing", "phase", "all", "last"], default="last")
     render.add_argument("--view", nargs="+", choices=["top", "side", "3d"], default=["top"])
     render.add_argument("--pixels", type=int, default=1024)
+    render.add_argument("--movie", action="store_true",
+                        help="write renders/movie.mp4 (GIF without ffmpeg): top view of the frames "
+                             "(--frames; default all), fixed colour scale, time stamps")
     report = sub.add_parser("report", parents=[common], help="self-contained HTML + Markdown report of a run folder")
     report.add_argument("run_dir")
     report.add_argument("--pixels", type=int, default=600)
@@ -180,6 +183,11 @@ def _render(args):
     run_dir = Path(args.run_dir)
     out = run_dir / "renders"
     out.mkdir(exist_ok=True)
+    if args.movie:
+        from .movie import write_movie
+
+        print(write_movie(run_dir, frames="all" if args.frames == "last" else args.frames, pixels=args.pixels))
+        return 0
     with Trajectory(run_dir) as traj:
         kind = traj.kind
         frames = {"landing": np.flatnonzero(kind == 1), "phase": np.flatnonzero(kind == 0),
