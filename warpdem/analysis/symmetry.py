@@ -18,8 +18,8 @@ HEXAGONS_Q6 = 0.6
 LOW = 0.4
 #: Flat: surface rms at most this many grain diameters, whatever the spectrum.
 FLAT_RMS_D = 0.05
-#: Flat as well: no significant pattern and rms at most this many diameters (the grain-scale
-#: roughness of a settled layer's top surface is 0.1-0.25 d).
+#: Flat as well: no significant pattern and rms at most this many diameters (an estimate of the
+#: grain-scale roughness of a settled layer's top surface, 0.1-0.25 d; not yet measured on one).
 GRAIN_RMS_D = 0.3
 #: Without a grain diameter, only a numerically flat field [m] is flat.
 FLAT_RMS_ABS = 1e-12
