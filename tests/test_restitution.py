@@ -1,11 +1,15 @@
 """Restitution of the hysteretic law: e = sqrt(K_l/K_u) for walls and pairs (validation.md A)."""
 
+import logging
+
 import numpy as np
 import pytest
 
+import warpdem
 from warpdem.materials import hysteretic_restitution
 
 from impacts import pair_impacts, wall_impacts
+from util import D, config
 
 SPEEDS = [0.01, 0.1, 1.0]
 TOL = 0.005  # 0.5 %, worst case over 25 random contact-onset phases
@@ -70,3 +74,14 @@ def test_small_restitution_resolved_by_the_automatic_step(e):
     # the unloading half period e t_c holds as many steps as t_c/50 holds at e = 0.5
     assert sim.dt == pytest.approx(sim.config.time.dt_fraction * e / 0.5 * sim.contact_time, rel=1e-12)
 
+
+
+def test_explicit_step_too_long_for_the_unloading_branch_warns(caplog):
+    cfg = config((6 * D,) * 3, pw={"restitution": 0.05, "static_friction": 0.0, "dynamic_friction": 0.0})
+    with caplog.at_level(logging.WARNING, logger="warpdem"):
+        auto = warpdem.Simulation.from_particles(cfg, positions=[[3 * D] * 3], diameters=[D], device="cpu")
+    assert "unloading branch" not in caplog.text
+    cfg["time"] = {"dt": 2 * auto.dt}
+    with caplog.at_level(logging.WARNING, logger="warpdem"):
+        warpdem.Simulation.from_particles(cfg, positions=[[3 * D] * 3], diameters=[D], device="cpu")
+    assert "unloading branch" in caplog.text

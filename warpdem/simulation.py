@@ -196,6 +196,10 @@ class Simulation:
         # automatic step: shortened for hysteretic e < 0.5, whose unloading branch is stiffer by 1/e^2
         unload = unloading_time_factor(cfg.particle_particle, cfg.particle_wall)
         self.dt = cfg.time.dt if cfg.time.dt is not None else cfg.time.dt_fraction * self.contact_time * unload
+        if cfg.time.dt is not None and self.dt > cfg.time.dt_fraction * self.contact_time * unload * (1 + 1e-9):
+            log.warning("time.dt = %.3g s is longer than the %.3g s that resolves the hysteretic unloading branch "
+                        "(K_u = K_l/e^2) at the smallest restitution; restitution may be off (docs/model.md)",
+                        self.dt, cfg.time.dt_fraction * self.contact_time * unload)
         self.skin = cfg.neighbors.skin if cfg.neighbors.skin is not None else 0.2 * float(np.min(diameters))
         capacity = cfg.neighbors.capacity or estimate_capacity(diameters, self.skin)
         check_table_size(n, capacity)
