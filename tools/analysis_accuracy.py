@@ -241,7 +241,8 @@ def report(impl, trials):
               f"stripes {np.mean([lab == 'stripes' for lab in labels]):.0%}, "
               f"mixed {np.mean([lab == 'mixed' for lab in labels]):.0%}, "
               f"squares {np.mean([lab == 'squares' for lab in labels]):.0%}; "
-              f"lambda err median {np.median(errs):.1%}, worst {np.max(errs):.1%}")
+              f"lambda err median {np.median(errs):.1%}, worst {np.max(errs):.1%} "
+              f"(worst of those labelled stripes {np.max([e for e, lab in zip(errs, labels) if lab == 'stripes']):.1%})")
 
 
 def _unit(z):
