@@ -1,5 +1,5 @@
 """Command line: ``warpdem run CONFIG``, ``run --resume DIR``, ``check CONFIG``, ``analyze RUN_DIR``,
-``render RUN_DIR``, ``report RUN_DIR``, ``export RUN_DIR``, ``bench``.
+``render RUN_DIR``, ``report RUN_DIR``, ``export RUN_DIR``, ``sweep SWEEP.yaml``, ``bench``.
 
 Exit status: 0 success, 1 simulation or checkpoint error, 2 usage or configuration error.
 Errors are one line on stderr; ``--debug`` shows the traceback.
@@ -61,6 +61,17 @@ def _parser():
     export = sub.add_parser("export", parents=[common], help="self-contained copy of a run's trajectory (H5MD + XDMF), no frames/ needed")
     export.add_argument("run_dir")
     export.add_argument("--out", default=None, help="output folder (default: RUN_DIR/export)")
+    sweep = sub.add_parser("sweep", parents=[common], help="run a parameter sweep (docs/sweeps.md)")
+    sweep.add_argument("sweep", metavar="SWEEP.yaml")
+    where = sweep.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler (or scheduler file)")
+    where.add_argument("--local-gpus", type=int, metavar="N", help="a local cluster of N workers, one per GPU")
+    where.add_argument("--workers", type=int, metavar="N", help="a local cluster of N CPU workers")
+    where.add_argument("--slurm", type=int, metavar="JOBS", help="SLURM jobs via dask-jobqueue (one GPU each)")
+    sweep.add_argument("--out", help="sweep folder (default: sweeps/<name>)")
+    sweep.add_argument("--device", help="device of every point (overrides the sweep file and configs)")
+    sweep.add_argument("--dry-run", action="store_true", help="list the points and exit")
+    sweep.add_argument("--job-script", action="store_true", help="print the SLURM job script and exit")
     sub.add_parser("bench", help="throughput benchmark (see warpdem-bench --help)", add_help=False)
     return p
 
@@ -93,6 +104,10 @@ def main(argv=None) -> int:
 
             print(f"exported: {export_run(args.run_dir, args.out)}")
             return 0
+        if args.command == "sweep":
+            from .sweep.run import main as sweep_main
+
+            return sweep_main(args)
         if args.command == "analyze":
             from .analysis.run import analyze_run
 

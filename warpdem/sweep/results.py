@@ -1,0 +1,346 @@
+"""The sweep's results: one row per point, repeats aggregated, CSV + HDF5, the two figures.
+
+Files in the sweep folder:
+
+- ``results.csv`` / ``results.h5`` (group ``points``): one row per point (:data:`COLUMNS`);
+- ``results_aggregated.csv`` / ``results.h5`` (group ``aggregated``): one row per parameter set,
+  repeats by seed folded (label counts and majority; mean and sample standard deviation of the
+  numbers);
+- ``pattern_map.png``: the (f*, Gamma) plane, the majority label of each parameter set, with
+  the boundaries of validation.md section C (Bizon et al. 1998, Fig. 3) drawn as bands;
+- ``wavelength_vs_frequency.png`` and ``fits.json``: wavelength and amplitude against f, one
+  series per Gamma, with the least-squares fit lambda = c / f (c [m Hz]).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+#: Columns of the points table after the parameter columns: (name, unit, meaning).
+COLUMNS = [
+    ("name", "-", "point folder under points/"),
+    ("status", "-", "finished or failed"),
+    ("seed", "1", "repeat seed (particles.seed), -1 without repeats"),
+    ("branch", "-", "continuation branch: up, down, or empty"),
+    ("gamma", "1", "Gamma = b (2 pi f)^2 / g"),
+    ("frequency", "Hz", "drive frequency f"),
+    ("f_star", "1", "f sqrt(h / g)"),
+    ("drive_amplitude", "m", "b"),
+    ("layer_depth", "m", "h = sum N_i d_i"),
+    ("label", "-", "most frequent symmetry label over the analysed landings (docs/analysis.md); no_landing"),
+    ("landings", "1", "landings analysed"),
+    ("temporal", "-", "most frequent temporal response over the snapshot phases: f, f/2, f/4 or none"),
+    ("wavelength", "m", "median over the landings"),
+    ("amplitude", "m", "median surface peak-to-valley over the landings"),
+    ("collision_frequency_peak", "1/s", "largest pair-collision frequency sample (statistics runs)"),
+    ("dissipated_power_peak", "W", "largest dissipated-power sample (statistics runs)"),
+    ("steps", "1", "steps run"),
+    ("attempts", "1", "attempts of the last invocation"),
+    ("wall_time", "s", "wall time of the last invocation (run and analysis)"),
+    ("error", "-", "the last attempt's error of a failed point"),
+]
+UNITS = {name: unit for name, unit, _ in COLUMNS}
+#: Numeric columns that the aggregated table gives as mean and spread.
+NUMBERS = ("gamma", "frequency", "f_star", "drive_amplitude", "layer_depth", "landings", "wavelength", "amplitude",
+           "collision_frequency_peak", "dissipated_power_peak", "steps", "wall_time")
+#: Columns that differ between two runs of the same sweep (identical-table comparisons skip them).
+WALL_CLOCK = ("wall_time", "attempts")
+
+#: validation.md section C: boundaries in Gamma (low, high; None = not reported) per f* range.
+F_STAR_RANGES = ((0.2, 0.3), (0.35, 0.45), (0.6, 1.4))
+BOUNDARIES = (
+    ("flat -> f/2 squares/stripes", ((2.57, 2.64), (2.34, 2.48), (2.25, 2.38))),
+    ("-> f/2 hexagons", ((3.78, 4.16), (3.80, 3.99), (3.76, 4.02))),
+    ("hexagons -> flat", ((4.42, 4.61), (4.19, 4.28), (4.16, 4.42))),
+    ("flat -> f/4 squares/stripes", ((5.46, 5.46), (5.42, 5.47), (5.51, 5.69))),
+    ("f/4 stripes -> f/4 hexagons", (None, None, (6.84, 7.03))),
+)
+
+
+# ---------------------------------------------------------------- one point
+def _majority(counts: dict, default="none") -> str:
+    """Most frequent key (ties: alphabetical first)."""
+    if not counts:
+        return default
+    best = max(counts.values())
+    return sorted(k for k, v in counts.items() if v == best)[0]
+
+
+def point_row(folder, config, task) -> dict:
+    """The table row of a finished point folder (its analysis/summary.json and trajectory)."""
+    from ..h5md import Trajectory
+
+    folder = Path(folder)
+    summary = json.loads((folder / "analysis" / "summary.json").read_text(encoding="utf-8"))
+    g = config.gravity
+    vib = config.vibration
+    layers = (config.particles or {}).get("layers")
+    h = task.get("layer_depth")
+    if h is None and layers:
+        h = sum(item["diameter"] * item["count"] for item in layers)
+    temporal = Counter(v["label"] for v in (summary.get("temporal_response_by_phase") or {}).values())
+    median = summary.get("median") or {}
+    peaks = {}
+    with Trajectory(folder) as traj:
+        names = set(traj.observable_names())
+        steps = int(traj.observable("com_height")[0][-1]) if "com_height" in names else -1
+        for column, series in (("collision_frequency_peak", "statistics/pair_collision_frequency"),
+                               ("dissipated_power_peak", "statistics/dissipated_power")):
+            values = traj.observable(series)[2] if series in names else np.array([])
+            peaks[column] = float(np.max(values)) if len(values) else math.nan
+    row = dict(task.get("params") or {})
+    row.update({
+        "name": task["name"], "status": "finished", "seed": -1 if task.get("seed") is None else int(task["seed"]),
+        "branch": task.get("branch", ""), "gamma": vib.gamma(g) if g > 0 else math.nan,
+        "frequency": vib.frequency, "f_star": vib.frequency * math.sqrt(h / g) if h and g > 0 else math.nan,
+        "drive_amplitude": vib.amplitude, "layer_depth": h if h else math.nan,
+        "label": _majority(summary.get("labels") or {}, "no_landing"), "landings": int(summary.get("count") or 0),
+        "temporal": _majority(dict(temporal)),
+        "wavelength": _num(median.get("wavelength")), "amplitude": _num(median.get("peak_to_valley")),
+        **peaks, "steps": steps, "attempts": 1, "wall_time": math.nan, "error": "",
+    })
+    return row
+
+
+def _num(x):
+    return math.nan if x is None else float(x)
+
+
+# ---------------------------------------------------------------- tables
+def collect(sweep_dir, sweep) -> list[dict]:
+    """One row per point of ``sweep`` from the points' point.json (failed and missing included)."""
+    from .worker import read_record
+
+    rows = []
+    for p in sweep.points:
+        record = read_record(Path(sweep_dir) / "points" / p.name) or {}
+        row = record.get("row") if record.get("status") == "finished" else None
+        if row is None:
+            errors = record.get("errors") or []
+            row = dict(p.params)
+            row.update({"name": p.name, "status": record.get("status", "missing"),
+                        "seed": -1 if p.seed is None else p.seed, "branch": p.branch,
+                        "attempts": record.get("attempts", 0), "wall_time": record.get("wall_time", math.nan),
+                        "error": errors[-1] if errors else ""})
+        else:
+            row = dict(row)
+            row["attempts"] = record.get("attempts", 1)
+        for name, unit, _ in COLUMNS:
+            row.setdefault(name, "" if unit == "-" else math.nan)
+            if unit != "-" and row[name] is None:  # strict JSON wrote NaN as null
+                row[name] = math.nan
+        rows.append(row)
+    return rows
+
+
+def aggregate(rows, axes) -> list[dict]:
+    """Repeats folded: one row per (parameters without the seed, branch)."""
+    groups = {}
+    for row in rows:
+        key = tuple(json.dumps(row.get(a), sort_keys=True) for a in axes) + (row.get("branch", ""),)
+        groups.setdefault(key, []).append(row)
+    out = []
+    for members in groups.values():
+        done = [r for r in members if r["status"] == "finished"]
+        first = members[0]
+        agg = {a: first.get(a) for a in axes}
+        labels = Counter(r["label"] for r in done)
+        temporal = Counter(r["temporal"] for r in done)
+        agg.update({"branch": first.get("branch", ""), "repeats": len(members), "finished": len(done),
+                    "failed": sum(r["status"] == "failed" for r in members),
+                    "label": _majority(dict(labels)) if done else "",
+                    "label_counts": ";".join(f"{k}:{v}" for k, v in sorted(labels.items())),
+                    "temporal": _majority(dict(temporal)) if done else "",
+                    "temporal_counts": ";".join(f"{k}:{v}" for k, v in sorted(temporal.items()))})
+        for name in NUMBERS:
+            values = np.array([float(r[name]) for r in done], float)
+            finite = values[np.isfinite(values)]
+            agg[f"{name}_mean"] = float(finite.mean()) if len(finite) else math.nan
+            agg[f"{name}_std"] = float(finite.std(ddof=1)) if len(finite) > 1 else math.nan
+        out.append(agg)
+    return out
+
+
+def point_columns(axes):
+    return [a for a in axes if a not in UNITS] + [name for name, _, _ in COLUMNS]
+
+
+def aggregated_columns(axes):
+    cols = [a for a in axes if a not in UNITS] + ["branch", "repeats", "finished", "failed", "label", "label_counts",
+                                                  "temporal", "temporal_counts"]
+    for name in NUMBERS:
+        cols += [f"{name}_mean", f"{name}_std"]
+    return cols
+
+
+def _unit(col):
+    base = col.rsplit("_", 1)[0] if col.endswith(("_mean", "_std")) else col
+    return UNITS.get(base, "")
+
+
+def write_csv(path, rows, columns):
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow([f"{c} [{_unit(c)}]" if _unit(c) not in ("", "-") else c for c in columns])
+        for r in rows:
+            w.writerow([_cell(r.get(c)) for c in columns])
+
+
+def _cell(v):
+    if isinstance(v, float):
+        return "nan" if math.isnan(v) else repr(v)
+    if isinstance(v, (list, dict)):
+        return json.dumps(v)
+    return "" if v is None else v
+
+
+def write_tables(sweep_dir, sweep) -> dict:
+    """results.csv, results_aggregated.csv and results.h5 in the sweep folder; returns the paths."""
+    import h5py
+
+    sweep_dir = Path(sweep_dir)
+    rows = collect(sweep_dir, sweep)
+    agg = aggregate(rows, sweep.axes)
+    pcols, acols = point_columns(sweep.axes), aggregated_columns(sweep.axes)
+    write_csv(sweep_dir / "results.csv", rows, pcols)
+    write_csv(sweep_dir / "results_aggregated.csv", agg, acols)
+    tmp = sweep_dir / "results.h5.tmp"
+    with h5py.File(tmp, "w") as h:
+        h.attrs["sweep"] = sweep.name
+        for group, table, cols in (("points", rows, pcols), ("aggregated", agg, acols)):
+            g = h.create_group(group)
+            for c in cols:
+                values = [r.get(c) for r in table]
+                if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+                    data = np.array(values, dtype=float)
+                else:
+                    data = np.array([_cell(v) if not isinstance(v, str) else v for v in values],
+                                    dtype=h5py.string_dtype())
+                ds = g.create_dataset(c, data=data)
+                if _unit(c) not in ("", "-"):
+                    ds.attrs["unit"] = _unit(c)
+    tmp.replace(sweep_dir / "results.h5")
+    return {"rows": rows, "aggregated": agg}
+
+
+# ---------------------------------------------------------------- fits and figures
+def fit_inverse(frequency, wavelength):
+    """Least-squares c of lambda = c / f [m Hz] over the finite pairs; (c, n, rms residual [m])."""
+    f = np.asarray(frequency, float)
+    lam = np.asarray(wavelength, float)
+    ok = np.isfinite(f) & np.isfinite(lam) & (f > 0)
+    f, lam = f[ok], lam[ok]
+    if len(f) == 0:
+        return math.nan, 0, math.nan
+    c = float(np.sum(lam / f) / np.sum(1.0 / f**2))
+    return c, int(len(f)), float(np.sqrt(np.mean((lam - c / f) ** 2)))
+
+
+MARKERS = {"flat": ("o", "0.6"), "squares": ("s", "tab:blue"), "stripes": ("|", "tab:green"),
+           "hexagons": ("h", "tab:red"), "mixed": ("D", "tab:purple"), "disordered": ("x", "k")}
+
+
+def plot_pattern_map(agg, path):
+    """Majority label per parameter set in the (f*, Gamma) plane, validation.md C bands on top."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 5.5))
+    colours = plt.cm.tab10(np.linspace(0, 1, 10))
+    for k, (what, bands) in enumerate(BOUNDARIES):
+        for (lo, hi), band in zip(F_STAR_RANGES, bands):
+            if band is None:
+                continue
+            g0, g1 = band
+            if g1 - g0 < 0.02:
+                g0, g1 = g0 - 0.01, g1 + 0.01
+            ax.fill_between([lo, hi], g0, g1, color=colours[k], alpha=0.3, lw=0,
+                            label=what if (lo, hi) == F_STAR_RANGES[-1] else None)
+    shown = set()
+    for r in agg:
+        x, y = r.get("f_star_mean", math.nan), r.get("gamma_mean", math.nan)
+        if not (np.isfinite(x) and np.isfinite(y)):
+            continue
+        label = r["label"] or "failed"
+        marker, colour = MARKERS.get(label, ("$?$", "k")) if label != "failed" else ("$!$", "tab:orange")
+        temporal = r.get("temporal") or ""
+        face = colour if temporal in ("f/2", "f/4") else "none"
+        ax.scatter([x], [y], marker=marker, s=60, edgecolors=colour, facecolors=face if marker not in ("x", "|") and not marker.startswith("$") else colour,
+                   label=label if label not in shown else None, zorder=3)
+        shown.add(label)
+        if r.get("branch"):
+            ax.annotate(r["branch"][0], (x, y), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    ax.set_xlabel("f* = f sqrt(h/g)")
+    ax.set_ylabel("Gamma")
+    ax.set_title("Pattern map (filled: f/2 or f/4 response); bands: validation.md C (Bizon et al. 1998)", fontsize=9)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_wavelength(agg, path, fits_path):
+    """Wavelength and amplitude against f per Gamma, with lambda = c / f fits (written to fits_path)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.2))
+    fits = {}
+    by_gamma = {}
+    for r in agg:
+        g = r.get("gamma_mean", math.nan)
+        if np.isfinite(g):
+            by_gamma.setdefault(round(g, 3), []).append(r)
+    for gamma, rows in sorted(by_gamma.items()):
+        rows = sorted(rows, key=lambda r: r["frequency_mean"])
+        f = np.array([r["frequency_mean"] for r in rows])
+        lam, lam_s = np.array([r["wavelength_mean"] for r in rows]), np.array([r["wavelength_std"] for r in rows])
+        amp, amp_s = np.array([r["amplitude_mean"] for r in rows]), np.array([r["amplitude_std"] for r in rows])
+        c, n, rms = fit_inverse(f, lam)
+        fits[f"{gamma:g}"] = {"gamma": gamma, "c": c, "c_unit": "m Hz", "points": n, "rms_residual": rms}
+        line = a1.errorbar(f, lam * 1e3, yerr=np.nan_to_num(lam_s) * 1e3, fmt="o", ms=4, capsize=2,
+                           label=f"Gamma {gamma:g}")
+        if n:
+            ff = np.linspace(np.nanmin(f[np.isfinite(lam)]), np.nanmax(f[np.isfinite(lam)]), 100)
+            a1.plot(ff, c / ff * 1e3, "-", color=line[0].get_color(), lw=1, label=f"c/f, c = {c * 1e3:.3g} mm Hz")
+        a2.errorbar(f, amp * 1e3, yerr=np.nan_to_num(amp_s) * 1e3, fmt="o-", ms=4, capsize=2, label=f"Gamma {gamma:g}")
+    for ax, what in ((a1, "wavelength [mm]"), (a2, "amplitude (peak-to-valley) [mm]")):
+        ax.set_xlabel("f [Hz]")
+        ax.set_ylabel(what)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+    if not any(v["points"] for v in fits.values()):
+        a1.text(0.5, 0.5, "no point has a wavelength (flat or disordered)", transform=a1.transAxes, ha="center",
+                fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    from .. import jsonio
+
+    Path(fits_path).write_text(jsonio.dumps(fits, indent=2), encoding="utf-8")
+    return fits
+
+
+def write_results(sweep_dir, sweep) -> dict:
+    """Tables and (with matplotlib) both figures; returns {"rows", "aggregated", "figures"}."""
+    out = write_tables(sweep_dir, sweep)
+    sweep_dir = Path(sweep_dir)
+    figures = []
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        return {**out, "figures": figures}
+    plot_pattern_map(out["aggregated"], sweep_dir / "pattern_map.png")
+    plot_wavelength(out["aggregated"], sweep_dir / "wavelength_vs_frequency.png", sweep_dir / "fits.json")
+    figures = [sweep_dir / "pattern_map.png", sweep_dir / "wavelength_vs_frequency.png"]
+    return {**out, "figures": figures}

@@ -1,0 +1,261 @@
+"""One sweep point, run where it is scheduled: run folder, analysis, results and provenance on disk.
+
+:func:`run_point` is what a Dask worker (or the in-process executor) calls. Everything it
+produces goes into the point's folder, which is an ordinary run folder (``warpdem analyze``,
+``report`` and ``run --resume`` work on it) plus:
+
+- ``point.json``: status (``running``, ``finished``, ``failed``), the result row of the sweep
+  table, the errors of every attempt, provenance (warpdem and warp versions, config hashes,
+  device, seed, host, Dask worker) and wall time [s]; written atomically;
+- ``final_state.npz``: the final particle state as a ``particles.file`` (continuation chains);
+- ``point.lock``: held (OS flock, released when the process dies) while a process works on
+  the point, so that two workers never run the same point.
+
+The return value is a small dict (name, status, folder): the scheduler holds no data.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import os
+import platform
+import socket
+import sys
+import time
+import traceback
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+
+RECORD = "point.json"
+FINAL_STATE = "final_state.npz"
+LOCK = "point.lock"
+#: Errors that a retry cannot change: the point is recorded failed at once.
+_DETERMINISTIC = ("ConfigError", "ParticleInputError")
+
+
+def _now():
+    return datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def read_record(folder) -> dict | None:
+    """The point.json of a point folder, or None (missing or unreadable)."""
+    try:
+        return json.loads((Path(folder) / RECORD).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+
+
+def write_record(folder, record: dict):
+    """Write point.json atomically (temporary file, then rename)."""
+    from .. import jsonio
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    tmp = folder / (RECORD + ".tmp")
+    tmp.write_text(jsonio.dumps(record, indent=2), encoding="utf-8")
+    os.replace(tmp, folder / RECORD)
+
+
+class PointLock:
+    """Exclusive OS lock on ``folder/point.lock`` (flock: the OS frees it when the process dies)."""
+
+    def __init__(self, folder):
+        from ..rundir import _lock
+
+        self._fh = open(Path(folder) / LOCK, "a+")
+        try:
+            _lock(self._fh)
+        except OSError:
+            self._fh.close()
+            self._fh = None
+            raise BlockingIOError(f"{folder} is being run by another process") from None
+
+    def release(self):
+        from ..rundir import _unlock
+
+        if self._fh is not None:
+            _unlock(self._fh)
+            self._fh.close()
+            self._fh = None
+
+
+def provenance(device=None, config=None, point_key=None, seed=None) -> dict:
+    """Versions, hashes, device and host of a point (JSON-able)."""
+    import warp
+
+    from .._version import __version__
+    from ..config import physics_hash
+
+    worker = None
+    try:
+        from distributed import get_worker
+
+        worker = get_worker().address
+    except Exception:  # not on a Dask worker (in-process executor, or distributed absent)
+        pass
+    return {
+        "warpdem_version": __version__, "warp_version": warp.__version__,
+        "python_version": platform.python_version(), "numpy_version": np.__version__,
+        "physics_hash": physics_hash(config) if config is not None else None,
+        "point_hash": point_key, "device": device, "seed": seed,
+        "particles_seed": (config.particles or {}).get("seed") if config is not None else None,
+        "host": socket.gethostname(), "pid": os.getpid(), "dask_worker": worker,
+        "cuda_visible_devices": os.environ.get("CUDA_VISIBLE_DEVICES"),
+    }
+
+
+def run_point(task: dict, previous: dict | None = None) -> dict:
+    """Run (or resume, or skip) one point; returns {name, status, folder, skipped}.
+
+    ``task``: name, folder (absolute), mapping (the config), key (Point.key), seed, device
+    (None: the config's), retries, frames (analysis), continue_from (a chain point: start from
+    ``previous``'s final state), busy_timeout [s] (wait for another process holding the point).
+    Never raises for a failing point: the failure is recorded in point.json.
+    """
+    folder = Path(task["folder"])
+    folder.mkdir(parents=True, exist_ok=True)
+    deadline = time.monotonic() + float(task.get("busy_timeout", 3600.0))
+    while True:
+        record = read_record(folder)
+        if record and record.get("status") == "finished" and record.get("point_hash") == task["key"]:
+            return _reply(task, record, skipped=True)
+        try:
+            lock = PointLock(folder)
+            break
+        except BlockingIOError:
+            if time.monotonic() > deadline:
+                return _reply(task, _fail(task, folder, [f"{_now()} the point stayed locked by another process "
+                                                           f"for {task.get('busy_timeout')} s"], 0, 0.0))
+            time.sleep(0.5)
+    import logging
+
+    runs = logging.getLogger("warpdem.run")  # the runs' INFO lines go to their log.txt, not the console
+    propagate, runs.propagate = runs.propagate, False
+    try:
+        record = read_record(folder)  # the other process may have finished it meanwhile
+        if record and record.get("status") == "finished" and record.get("point_hash") == task["key"]:
+            return _reply(task, record, skipped=True)
+        return _reply(task, _attempts(task, folder, previous))
+    finally:
+        runs.propagate = propagate
+        lock.release()
+
+
+def _reply(task, record, skipped=False):
+    return {"name": task["name"], "status": record["status"], "folder": task["folder"], "skipped": skipped,
+            "error": (record.get("errors") or [None])[-1] if record["status"] == "failed" else None}
+
+
+def _fail(task, folder, errors, attempts, wall):
+    record = {"name": task["name"], "status": "failed", "point_hash": task["key"], "attempts": attempts,
+              "errors": errors, "wall_time": wall, "finished_at": _now(), "params": task.get("params"),
+              "row": None, "provenance": _safe_provenance(task)}
+    write_record(folder, record)
+    return record
+
+
+def _safe_provenance(task, config=None, device=None):
+    try:
+        return provenance(device or task.get("device"), config, task["key"], task.get("seed"))
+    except Exception as exc:  # provenance must never hide the point's own error
+        return {"error": f"{type(exc).__name__}: {exc}"}
+
+
+def _attempts(task, folder, previous):
+    from ..config import SimulationConfig
+
+    mapping = copy.deepcopy(task["mapping"])
+    if task.get("continue_from"):
+        ok = previous is not None and previous.get("status") == "finished"
+        if not ok:
+            why = (previous or {}).get("error") or "it did not finish"
+            return _fail(task, folder, [f"{_now()} the previous point of the chain, {task['continue_from']}, "
+                                        f"failed: {why}"], 0, 0.0)
+        mapping["particles"] = {"file": str(Path(previous["folder"]) / FINAL_STATE)}
+    started = _now()
+    write_record(folder, {"name": task["name"], "status": "running", "point_hash": task["key"],
+                          "started_at": started, "params": task.get("params"),
+                          "provenance": _safe_provenance(task)})
+    errors = []
+    retries = int(task.get("retries", 1))
+    total = 0.0
+    for attempt in range(1, retries + 2):
+        t0 = time.perf_counter()
+        try:
+            config = SimulationConfig.from_mapping(mapping)
+            device, resumed = _run_folder(folder, config, task.get("device"))
+            from ..analysis.run import analyze_run
+
+            analyze_run(folder, frames=task.get("frames", "landing"))
+            from .results import point_row
+
+            row = point_row(folder, config, task)
+            total += time.perf_counter() - t0
+            row["wall_time"] = total
+            record = {"name": task["name"], "status": "finished", "point_hash": task["key"], "attempts": attempt,
+                      "resumed": resumed, "errors": errors, "wall_time": total, "started_at": started,
+                      "finished_at": _now(), "params": task.get("params"), "row": row,
+                      "provenance": _safe_provenance(task, config, device)}
+            write_record(folder, record)
+            return record
+        except Exception as exc:  # recorded; retried unless deterministic
+            total += time.perf_counter() - t0
+            tb = traceback.extract_tb(exc.__traceback__)
+            where = f" ({Path(tb[-1].filename).name}:{tb[-1].lineno})" if tb else ""
+            errors.append(f"{_now()} attempt {attempt}: {type(exc).__name__}: {exc}{where}")
+            if type(exc).__name__ in _DETERMINISTIC:
+                break
+    return _fail(task, folder, errors, attempt, total)
+
+
+def _run_folder(folder: Path, config, device):
+    """Run the point's run folder to its end: fresh, resumed from its checkpoint, or already done.
+
+    Returns (device actually used, whether it resumed). Writes final_state.npz.
+    """
+    from ..budget import run_steps
+    from ..checkpoint import read_meta
+    from ..driver import Run
+
+    ckpt = folder / "checkpoint.npz"
+    resumed = False
+    if ckpt.exists():
+        meta = read_meta(ckpt)
+        steps = run_steps(config, meta["dt"])
+        if steps is not None and meta["step"] >= steps:  # ran to its end; killed before its record
+            if not (folder / FINAL_STATE).exists():
+                _state_from_folder(folder)
+            return device or config.device or "unknown (finished by an earlier process)", False
+        run = Run.resume(folder, device=device, quiet=True)
+        resumed = True
+    else:
+        run = Run(config, folder, device=device, quiet=True)
+    used = str(run.sim.device)
+    result = run.execute()
+    _write_state(folder, result.state)
+    return used, resumed
+
+
+def _write_state(folder: Path, state: dict):
+    """final_state.npz in the particles.file format (container frame, SI)."""
+    tmp = folder / (FINAL_STATE + ".tmp.npz")
+    np.savez(tmp, positions=state["position"], diameters=state["diameter"], velocities=state["velocity"],
+             angular_velocities=state["angular_velocity"], species=state["species"])
+    os.replace(tmp, folder / FINAL_STATE)
+
+
+def _state_from_folder(folder: Path):
+    """final_state.npz from the end checkpoint (state) and the trajectory (diameters, species)."""
+    from ..h5md import Trajectory
+
+    with np.load(folder / "checkpoint.npz") as ck, Trajectory(folder) as traj:
+        state = {"position": ck["position"], "velocity": ck["velocity"], "angular_velocity": ck["angular_velocity"],
+                 "diameter": traj.diameter, "species": traj.species}
+    _write_state(folder, state)
+
+
+if __name__ == "__main__":  # pragma: no cover - debugging aid: python -m warpdem.sweep.worker TASK.json
+    print(run_point(json.loads(Path(sys.argv[1]).read_text())))
