@@ -136,10 +136,6 @@ class NeighborList:
         """Smallest periodic box edge [m] for which every pair is found exactly once."""
         return 2.0 * self.cell_width
 
-    def request_rebuild(self):
-        """Force a rebuild at the next :meth:`update` (e.g. after positions were set)."""
-        self.rebuild_flag.fill_(1)
-
     def update(self, position: wp.array):
         """Flag a rebuild if needed (on the device) and run it conditionally."""
         if self.n == 0:
