@@ -50,7 +50,8 @@ def test_spheres_appear_where_and_as_large_as_they_are(flat):
 
 def test_top_view_reads_back_as_height_ordering(flat):
     grey = flat.image.mean(axis=2)
-    hf = height_field_from_image(np.where(grey < 255, 255 - grey, 0), (L, L), origin="upper")
+    levels = np.where(grey < 255, 255 - grey, 0).round().astype(np.uint8)  # grey levels, as an image file holds
+    hf = height_field_from_image(levels, (L, L), origin="upper")
     i, j = [int(v / L * 200) for v in POS[0, :2]]
     assert hf.z[j, i] > 0  # sphere 1 sits at (x, y) = (0.25, 0.25) L with origin at the bottom
 
