@@ -189,7 +189,8 @@ def _on_dask(client, tasks, progress, on_reply):
             reply = {"name": task["name"], "status": record.get("status", "failed") if record.get(
                 "status") == "finished" else "failed", "folder": task["folder"], "skipped": False, "error": error}
         try:
-            running = sum(len(v) for v in client.processing().values())
+            # tasks on workers, at most one per worker thread (the rest wait in the workers' queues)
+            running = sum(min(len(v), client.nthreads().get(w, 1)) for w, v in client.processing().items())
         except Exception:
             running = None
         progress.update(reply, running=running)

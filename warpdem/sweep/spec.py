@@ -263,7 +263,7 @@ def _values(spec, where) -> list:
 
 def _seeds(data) -> list:
     if "repeats" in data and "seeds" in data:
-        raise ConfigError("sweep: give either repeats (seeds 0 .. repeats-1 added to the base seed) or seeds, not both")
+        raise ConfigError("sweep: give either repeats (seeds 1 .. repeats) or seeds, not both")
     if "seeds" in data:
         seeds = data["seeds"]
         if not isinstance(seeds, list) or not seeds or not all(isinstance(s, int) and not isinstance(s, bool)

@@ -174,7 +174,7 @@ def _attempts(task, folder, previous):
             why = (previous or {}).get("error") or "it did not finish"
             return _fail(task, folder, [f"{_now()} the previous point of the chain, {task['continue_from']}, "
                                         f"failed: {why}"], 0, 0.0)
-        mapping["particles"] = {"file": str(Path(previous["folder"]) / FINAL_STATE)}
+    continuation = None
     started = _now()
     write_record(folder, {"name": task["name"], "status": "running", "point_hash": task["key"],
                           "started_at": started, "params": task.get("params"),
@@ -185,6 +185,8 @@ def _attempts(task, folder, previous):
     for attempt in range(1, retries + 2):
         t0 = time.perf_counter()
         try:
+            if task.get("continue_from"):
+                continuation = _continue(task, folder, mapping, previous, continuation)
             config = SimulationConfig.from_mapping(mapping)
             device, resumed = _run_folder(folder, config, task.get("device"))
             from ..analysis.run import analyze_run
@@ -197,7 +199,7 @@ def _attempts(task, folder, previous):
             row["wall_time"] = total
             record = {"name": task["name"], "status": "finished", "point_hash": task["key"], "attempts": attempt,
                       "resumed": resumed, "errors": errors, "wall_time": total, "started_at": started,
-                      "finished_at": _now(), "params": task.get("params"), "row": row,
+                      "finished_at": _now(), "params": task.get("params"), "row": row, "continuation": continuation,
                       "provenance": _safe_provenance(task, config, device)}
             write_record(folder, record)
             return record
@@ -209,6 +211,25 @@ def _attempts(task, folder, previous):
             if type(exc).__name__ in _DETERMINISTIC:
                 break
     return _fail(task, folder, errors, attempt, total)
+
+
+def _continue(task, folder, mapping, previous, done):
+    """particles.file = this point's initial_state.npz, made once from the previous point's final state.
+
+    A resumed point keeps the initial_state.npz it started from (its physics hash names it).
+    """
+    from .continuation import INITIAL_STATE, prepare
+
+    path = folder / INITIAL_STATE
+    if done is None:
+        if path.exists() and (folder / "checkpoint.npz").exists():
+            with np.load(path) as z:
+                shift = float(z["max_shift"]) if "max_shift" in z.files else float("nan")
+        else:
+            _, shift = prepare(previous["folder"], folder, mapping)
+        done = {"from": task["continue_from"], "max_shift": shift, "max_shift_unit": "m"}
+    mapping["particles"] = {"file": str(path)}
+    return done
 
 
 def _run_folder(folder: Path, config, device):
