@@ -219,7 +219,9 @@ def pair_forces(
                 vc_open = (vi + wp.cross(wi, -ri * n_open)) - (particles.velocity[j] + wp.cross(wj_open, rj * n_open))
                 kj_open = particles.stiffness[j]
                 kt_open = params.tangential_ratio * (ki * kj_open / (ki + kj_open))
-                diss, shear, slide, roll = contact_release(contacts, slot, S, n_open, vc_open, wi - wj_open, kt_open, dt)
+                diss, shear, slide, roll = contact_release(
+                    contacts, slot, S, n_open, vc_open, wi - wj_open, kt_open, dt
+                )
                 if stats.enabled != 0:
                     book_pair(stats, i, j, diss, shear, slide, roll)
             continue

@@ -157,7 +157,8 @@ def test_vibrated_layer_energy_balance_closes_and_series_add_up(case):
     peaks = recorder.cycle_peaks(sim.config.vibration.period)
     assert len(peaks["cycle"]) == 3 and np.all(peaks["peak_pair_collision_frequency"] > 0)
     print(f"{case}: energy residual {budget['energy_residual'] / work:.2e} of the input work {work:.3e} J; "
-          f"W_diss {diss / work:.3f}, W_slide {slide / work:.3f}, W_shear {budget['cumulative_shear_work'] / work:.3f}, "
+          f"W_diss {diss / work:.3f}, W_slide {slide / work:.3f}, "
+          f"W_shear {budget['cumulative_shear_work'] / work:.3f}, "
           f"W_roll {roll / work:.3f} of it; (W_diss - dE_stored - W_slide) / W_in {(dissipated - slide) / work:.2e}")
 
 

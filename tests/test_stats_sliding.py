@@ -69,7 +69,8 @@ def test_sliding_to_rolling_sliding_work_is_the_loss_and_eq17_keeps_counting_aft
     assert abs(rolling.dissipated_work.sum()) < 1e-4 * lost
     assert rolling.shear_work.sum() > 100 * abs(rolling.dissipated_work.sum())
     assert abs(budget["energy_residual"]) < 1e-6 * ke0
-    print(f"sliding to rolling: lost/KE0 {lost / ke0:.5f} (2/7 = {2 / 7:.5f}), W_slide/lost - 1 = {w_slide / lost - 1:.1e}, "
+    print(f"sliding to rolling: lost/KE0 {lost / ke0:.5f} (2/7 = {2 / 7:.5f}), "
+          f"W_slide/lost - 1 = {w_slide / lost - 1:.1e}, "
           f"W_diss/lost - 1 = {at_roll.dissipated_work.sum() / lost - 1:.1e}; rolling phase "
           f"({int(0.6 * t_roll / sim.dt)} steps): W_shear {rolling.shear_work.sum():.2e} J, "
           f"W_diss {rolling.dissipated_work.sum():.2e} J, W_slide 0, KE {sum(sim.kinetic_energy()):.2e} J")
