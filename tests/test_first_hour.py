@@ -315,3 +315,18 @@ def test_headless_render_prints_no_vtk_display_warning(finished, capfd):
     captured = capfd.readouterr()
     assert "bad X server" not in captured.err and "vtkXOpenGLRenderWindow" not in captured.err, captured.err
     assert list((out / "renders").glob("*_top.png"))
+
+
+def test_check_prints_the_time_step_the_run_uses(tmp_path, capsys):
+    """check and Simulation size dt by one rule (small hysteretic e shortens it)."""
+    import warpdem
+
+    mapping = yaml.safe_load(QUICK.read_text())
+    mapping["interactions"] = {"particle_particle": {"restitution": 0.1}}
+    cfg = tmp_path / "low_e.yaml"
+    cfg.write_text(yaml.safe_dump(mapping))
+    assert main(["check", str(cfg)]) == 0
+    line = next(l for l in capsys.readouterr().out.splitlines() if l.startswith("time step dt"))
+    sim = warpdem.Simulation(load_config(cfg), device="cpu")
+    assert float(line.split()[3]) == pytest.approx(sim.dt, rel=1e-3)
+    assert sim.dt == pytest.approx(0.02 * sim.contact_time * 0.1 / 0.5, rel=1e-12)

@@ -44,3 +44,22 @@ def test_settled_bed_round_trips_and_stays_settled():
     bad[5, 2] -= 1e-6
     with pytest.raises(ParticleInputError):
         warpdem.Simulation.from_particles(sim.config, positions=bad, diameters=s["diameter"], device="cpu")
+
+
+def test_settled_bed_round_trips_through_a_particle_file(tmp_path):
+    """The same default holds for a config's particles.file (one validator, one default)."""
+    from warpdem.config import load_config
+
+    edge = 5 * D - 1e-9
+    cfg = {"container": {"size": [edge, edge, 20 * D], "periodic": [True, True], "lid": False},
+           "particles": {"layers": [{"diameter": D, "count": 7}], "delta": 0.005, "jitter": 0.002, "seed": 3}}
+    sim = warpdem.Simulation(cfg, device="cpu")
+    sim.settle(0.003, damping_rate=3000.0)
+    s = sim.state()
+    assert (0.5 * s["diameter"] - s["position"][:, 2]).max() > 1e-6 * 0.5 * D  # deeper than the old default
+    np.savez(tmp_path / "settled.npz", positions=s["position"], diameters=s["diameter"], species=s["species"])
+    (tmp_path / "c.yaml").write_text(
+        f"container: {{size: [{edge!r}, {edge!r}, {20 * D!r}], periodic: [true, true], lid: false}}\n"
+        "particles: {file: settled.npz}\ntime: {duration: 1.0e-5}\n")
+    again = warpdem.Simulation(load_config(tmp_path / "c.yaml"), device="cpu")
+    np.testing.assert_array_equal(again.state()["position"], s["position"])

@@ -4,11 +4,7 @@
 generator refuse sizes beyond the documented limits with a ConfigError instead of running out of
 memory (or hanging) while allocating.
 
-Limits (docs/config.md, "Size limits"):
-
-- ``MAX_PARTICLES`` = 2e7: about 60x the paper's largest layer (324,884); at the measured
-  3.6-6.9 kB of device memory per particle it is 70-140 GB, more than one GPU holds.
-- particles x contact capacity < 2^31: the contact tables are addressed with int32 indices.
+The limits themselves are in :mod:`warpdem.limits`.
 """
 
 from __future__ import annotations
@@ -16,43 +12,25 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .container import WALL_NAMES
 from .errors import ConfigError
+from .layers import lattice_particle_count, load_particle_file
+from .limits import check_particle_count, check_table_size
+from .materials import automatic_time_step, shortest_contact_duration
+from .neighbors import contact_table_bytes, estimate_capacity
 
-MAX_PARTICLES = 20_000_000
-#: int32 addressing of the contact tables: particles x capacity must stay below this.
-MAX_TABLE_SLOTS = 2**31 - 1
 #: Particle-steps per second of the CPU kernels, measured on a 2-core machine (docs/performance.md).
 CPU_PARTICLE_STEPS_PER_S = 3.0e6
 
 
-def lattice_particle_count(lengths, periodic, layers) -> float:
-    """Spheres the stratified lattice of ``layers`` (mappings with diameter [m] and count) holds.
+def state_bytes(n: int, capacity: int, pair_rolling: bool = False, wall_rolling: bool = False) -> int:
+    """Device bytes of n particles' state and contact tables (pair capacity ``capacity``), without the cell list.
 
-    Float arithmetic, so absurd inputs give a large number instead of an allocation.
+    ``pair_rolling`` / ``wall_rolling``: the tables hold rolling-moment history too.
     """
-    total = 0.0
-    for item in layers:
-        per_layer = 1.0
-        for axis in range(2):
-            per_layer *= max(0.0, math.ceil(min(lengths[axis] / item["diameter"], 1e30) - 1e-12) - 1.0)
-        total += per_layer * item["count"]
-    return total
-
-
-def check_particle_count(n: float, what: str = "the config") -> None:
-    """Refuse more than MAX_PARTICLES particles before they are built."""
-    if n > MAX_PARTICLES:
-        raise ConfigError(f"{what} makes {n:.3g} particles, more than the limit of {MAX_PARTICLES:.3g} "
-                          f"(docs/config.md, size limits): use a smaller box or larger spheres")
-
-
-def check_table_size(n: int, capacity: int) -> None:
-    """Refuse contact tables that int32 indices cannot address."""
-    check_particle_count(n)
-    if n * capacity > MAX_TABLE_SLOTS:
-        raise ConfigError(f"{n} particles x {capacity} contact partners = {n * capacity:.3g} table slots exceed "
-                          f"int32 addressing (2^31): the size ratio is too wide for the automatic capacity; "
-                          f"set neighbors.capacity")
+    per_particle = 8 * 3 * 6 + 8 * 6 + 4 + 8 * 3 * 3 + 4  # vectors, scalars, list buffers, float32 points
+    return (n * per_particle + 2 * contact_table_bytes(n, capacity, pair_rolling)
+            + contact_table_bytes(n, len(WALL_NAMES), wall_rolling))
 
 
 @dataclass(frozen=True)
@@ -84,9 +62,6 @@ def estimate(config) -> Estimate:
     """Sizes, time step and memory of ``config`` (lattice layers are counted, not built)."""
     import numpy as np
 
-    from .materials import shortest_contact_duration
-    from .neighbors import estimate_capacity
-
     section = config.particles
     if not section:
         raise ConfigError("the config has no 'particles' section (layers or a file)")
@@ -100,20 +75,17 @@ def estimate(config) -> Estimate:
                 lattice_particle_count(config.box.lengths, config.box.periodic, [item]))
         sizes, counts = tuple(sorted(per_size)), tuple(per_size[d] for d in sorted(per_size))
     else:
-        from .layers import load_particle_file
-
         d = np.asarray(load_particle_file(section["file"])["diameters"], dtype=float).ravel()
         check_particle_count(len(d), f"particles.file {section['file']}")
         values, tally = np.unique(d, return_counts=True)
         sizes, counts = tuple(float(v) for v in values), tuple(int(c) for c in tally)
     n = int(sum(counts))
     t_c = shortest_contact_duration(sizes, config.particle_material, config.wall_material)
-    dt = config.time.dt or config.time.dt_fraction * t_c
+    dt = config.time.dt or automatic_time_step(t_c, config.time.dt_fraction, config.particle_particle,
+                                               config.particle_wall)
     skin = config.neighbors.skin or 0.2 * min(sizes)
     capacity = config.neighbors.capacity or estimate_capacity(np.asarray(sizes), skin)
     check_table_size(n, capacity)
-    from .simulation import state_bytes
-
     memory = state_bytes(n, capacity, config.particle_particle.has_rolling_resistance,
                          config.particle_wall.has_rolling_resistance)
     return Estimate(n, sizes, counts, t_c, dt, skin, capacity, memory, run_steps(config, dt))

@@ -17,6 +17,7 @@ import numpy as np
 
 from .checks import check_value, reject_unknown, show
 from .errors import ConfigError
+from .limits import check_particle_count
 
 
 @dataclass(frozen=True)
@@ -31,6 +32,20 @@ class Layer:
 def spheres_per_row(length: float, diameter: float) -> int:
     """n = ceil(L / d) - 1: 124 for 0.16 mm in 2 cm (reproduces the paper's 107,632)."""
     return int(math.ceil(length / diameter - 1e-12)) - 1
+
+
+def lattice_particle_count(lengths, periodic, layers) -> float:
+    """Spheres the stratified lattice of ``layers`` (mappings with diameter [m] and count) holds.
+
+    Float arithmetic, so absurd inputs give a large number instead of an allocation.
+    """
+    total = 0.0
+    for item in layers:
+        per_layer = 1.0
+        for axis in range(2):
+            per_layer *= max(0.0, math.ceil(min(lengths[axis] / item["diameter"], 1e30) - 1e-12) - 1.0)
+        total += per_layer * item["count"]
+    return total
 
 
 def stratified_layers(lengths, periodic, layers: Sequence[Layer], *, delta=0.002, jitter=0.0, seed=0):
@@ -154,8 +169,6 @@ def particles_from_config(config):
         return validate_particles(config, positions=a["positions"], diameters=a["diameters"],
                                   velocities=a.get("velocities"), angular_velocities=a.get("angular_velocities"),
                                   species=a.get("species"))
-    from .budget import check_particle_count, lattice_particle_count
-
     check_particle_count(lattice_particle_count(config.box.lengths, config.box.periodic, section["layers"]),
                          "particles.layers")
     layers = [Layer(item["diameter"], item["count"], item["species"]) for item in section["layers"]]

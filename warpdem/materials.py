@@ -119,6 +119,11 @@ def unloading_time_factor(*interactions: Interaction) -> float:
     return min([1.0] + [e / RESOLVED_RESTITUTION for e in es])
 
 
+def automatic_time_step(contact_time: float, dt_fraction: float, *interactions: Interaction) -> float:
+    """The automatic step [s]: dt_fraction x the shortest contact time [s] x unloading_time_factor."""
+    return dt_fraction * contact_time * unloading_time_factor(*interactions)
+
+
 def hysteretic_restitution(e: float, floor: float = 1.0e-3) -> float:
     """Restitution [-] of an isolated collision under the hysteretic law, unloading floor included.
 

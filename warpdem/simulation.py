@@ -25,7 +25,8 @@ import warp as wp
 from . import kernels as _kernels  # noqa: F401  (documents that kernels ship with the package)
 from .config import SimulationConfig
 from .container import WALL_NAMES
-from .budget import check_table_size
+from .budget import state_bytes
+from .limits import check_table_size
 from .errors import ContactCapacityError, ParticleInputError, SimulationError
 from .kernels import errors as kerr
 from .kernels import forces as kf
@@ -38,14 +39,13 @@ from .kernels.state import Box as BoxStruct
 from .kernels.state import Particles, Walls
 from .materials import (
     NORMAL_MODELS,
-    default_overlap_tolerance,
+    automatic_time_step,
     particle_stiffness,
     shortest_contact_duration,
     sphere_mass,
-    unloading_time_factor,
     wall_loading_stiffness,
 )
-from .neighbors import NeighborList, allocate_contact_table, contact_table_bytes, estimate_capacity
+from .neighbors import NeighborList, allocate_contact_table, estimate_capacity
 from .stats import Statistics, disabled_stats
 from .validation import validate_particles
 
@@ -135,9 +135,6 @@ class Simulation:
                 so a settled state round-trips.
         """
         cfg = config if isinstance(config, SimulationConfig) else SimulationConfig.from_mapping(config)
-        if overlap_tolerance is None:
-            overlap_tolerance = default_overlap_tolerance(diameters, cfg.particle_material, cfg.wall_material,
-                                                          cfg.gravity)
         particles = validate_particles(
             cfg,
             positions=positions,
@@ -194,12 +191,13 @@ class Simulation:
 
         self.contact_time = shortest_contact_duration(diameters, cfg.particle_material, cfg.wall_material)
         # automatic step: shortened for hysteretic e < 0.5, whose unloading branch is stiffer by 1/e^2
-        unload = unloading_time_factor(cfg.particle_particle, cfg.particle_wall)
-        self.dt = cfg.time.dt if cfg.time.dt is not None else cfg.time.dt_fraction * self.contact_time * unload
-        if cfg.time.dt is not None and self.dt > cfg.time.dt_fraction * self.contact_time * unload * (1 + 1e-9):
+        auto_dt = automatic_time_step(self.contact_time, cfg.time.dt_fraction, cfg.particle_particle,
+                                      cfg.particle_wall)
+        self.dt = cfg.time.dt if cfg.time.dt is not None else auto_dt
+        if cfg.time.dt is not None and self.dt > auto_dt * (1 + 1e-9):
             log.warning("time.dt = %.3g s is longer than the %.3g s that resolves the hysteretic unloading branch "
                         "(K_u = K_l/e^2) at the smallest restitution; restitution may be off (docs/model.md)",
-                        self.dt, cfg.time.dt_fraction * self.contact_time * unload)
+                        self.dt, auto_dt)
         self.skin = cfg.neighbors.skin if cfg.neighbors.skin is not None else 0.2 * float(np.min(diameters))
         capacity = cfg.neighbors.capacity or estimate_capacity(diameters, self.skin)
         check_table_size(n, capacity)
@@ -485,15 +483,3 @@ class Simulation:
     def __repr__(self):
         return (f"Simulation(n={self.n}, device={self.device}, dt={self.dt:.3g} s, steps={self._step}, "
                 f"box={self.config.box.lengths})")
-
-
-
-
-def state_bytes(n: int, capacity: int, pair_rolling: bool = False, wall_rolling: bool = False) -> int:
-    """Device bytes of n particles' state and contact tables (pair capacity ``capacity``), without the cell list.
-
-    ``pair_rolling`` / ``wall_rolling``: the tables hold rolling-moment history too.
-    """
-    per_particle = 8 * 3 * 6 + 8 * 6 + 4 + 8 * 3 * 3 + 4  # vectors, scalars, list buffers, float32 points
-    return (n * per_particle + 2 * contact_table_bytes(n, capacity, pair_rolling)
-            + contact_table_bytes(n, len(WALL_NAMES), wall_rolling))

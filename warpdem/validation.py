@@ -6,6 +6,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .errors import ParticleInputError
+from .materials import default_overlap_tolerance
 
 _MAX_LISTED = 10
 
@@ -30,12 +31,14 @@ def _vectors(name, value, n):
 
 
 def validate_particles(config, *, positions, diameters, velocities, angular_velocities, species,
-                       overlap_tolerance=1e-6):
+                       overlap_tolerance=None):
     """Return clean float64/int32 arrays or raise ParticleInputError.
 
     Checks shapes, finiteness, diameters > 0, centres inside the container (any x or y on
     periodic axes; below the lid only if there is one), wall overlaps and pair overlaps
-    beyond ``overlap_tolerance`` (fraction of the radius, resp. of the mean diameter).
+    beyond ``overlap_tolerance`` (fraction of the radius, resp. of the mean diameter; default
+    None: the resting overlap under the set's weight, ``materials.default_overlap_tolerance``,
+    so that a settled state round-trips, from Python and from a particle file alike).
     """
     d = np.asarray(diameters, dtype=float).reshape(-1)
     n = d.size
@@ -45,6 +48,9 @@ def validate_particles(config, *, positions, diameters, velocities, angular_velo
         raise ParticleInputError(f"diameters are not finite at particles {_indices(~np.isfinite(d))}")
     if (d <= 0).any():
         raise ParticleInputError(f"diameters must be > 0; particles {_indices(d <= 0)} are not")
+    if overlap_tolerance is None:
+        overlap_tolerance = default_overlap_tolerance(d, config.particle_material, config.wall_material,
+                                                      config.gravity)
     x = _vectors("positions", positions, n)
     v = _vectors("velocities", velocities, n)
     w = _vectors("angular_velocities", angular_velocities, n)
