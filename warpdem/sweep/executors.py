@@ -96,18 +96,39 @@ def slurm_cluster(settings: dict | None = None, **kw):
     s = {**(settings or {}), **kw}
     walltime = s.get("walltime", "04:00:00")
     margin = int(s.get("lifetime_margin_s", 300))
-    hours, minutes, seconds = (int(x) for x in walltime.split(":"))
-    lifetime = max(hours * 3600 + minutes * 60 + seconds - margin, 60)
+    lifetime = max(walltime_seconds(walltime) - margin, 60)
     gpus = int(s.get("gpus", 1))
     extra = [f"--gres=gpu:{gpus}"] if gpus else []
     extra += list(s.get("job_extra", []))
     return SLURMCluster(
-        queue=s.get("queue"), account=s.get("account"), walltime=walltime, cores=int(s.get("cores", 4)),
+        # one worker thread (cores=1: one point at a time on the job's GPU), job_cpu CPUs for the job
+        queue=s.get("queue"), account=s.get("account"), walltime=walltime, cores=1, job_cpu=int(s.get("cores", 4)),
         processes=1, memory=s.get("memory", "32GB"), job_extra_directives=extra,
-        worker_extra_args=["--nthreads", "1", "--lifetime", f"{lifetime}s", "--lifetime-stagger", "60s"],
+        worker_extra_args=["--lifetime", f"{lifetime}s", "--lifetime-stagger", "60s"],
         local_directory=s.get("local_directory"), python=s.get("python"),
         job_script_prologue=list(s.get("job_script_prologue", [])), job_name=s.get("job_name", "warpdem-sweep"),
     )
+
+
+def walltime_seconds(text: str) -> int:
+    """SLURM walltime ("MM", "MM:SS", "HH:MM:SS", "D-HH[:MM[:SS]]") in seconds."""
+    from ..errors import ConfigError
+
+    try:
+        days, _, rest = text.rpartition("-") if "-" in text else ("0", "", text)
+        parts = [int(x) for x in rest.split(":")]
+        if "-" in text:
+            parts += [0] * (3 - len(parts))
+            h, m, sec = parts
+        elif len(parts) == 1:
+            h, m, sec = 0, parts[0], 0
+        elif len(parts) == 2:
+            h, m, sec = 0, parts[0], parts[1]
+        else:
+            h, m, sec = parts
+        return int(days) * 86400 + h * 3600 + m * 60 + sec
+    except ValueError:
+        raise ConfigError(f"sweep.slurm.walltime: {text!r} is not a SLURM time (HH:MM:SS or D-HH:MM:SS)") from None
 
 
 def job_script(settings: dict | None = None, **kw) -> str:

@@ -10,6 +10,7 @@ A sweep file (YAML; docs/sweeps.md)::
       f_star: {start: 0.2, stop: 1.0, num: 5}   # ... or a range (num, or step; log: true)
     points:                                  # and/or explicit points (added to the product)
       - {vibration.gamma: 6.0, vibration.frequency: 60.0}
+      - {folder: deep, particles.layers: [{diameter: 1.6e-4, count: 9}]}   # folder: its name
     repeats: 2                               # or seeds: [1, 2, 3]
     chain: vibration.gamma                   # or {axis: vibration.gamma, direction: up_down}
     retries: 1
@@ -129,9 +130,18 @@ def expand(data: dict, base_dir=".", default_name="sweep") -> Sweep:
     explicit = data.get("points") or []
     if not isinstance(explicit, list) or not all(isinstance(p, dict) and p for p in explicit):
         raise ConfigError("sweep.points: must be a list of mappings {config key: value}")
+    folders = {}
+    explicit = list(explicit)
     for i, p in enumerate(explicit):
+        p = dict(p)
+        if "folder" in p:  # the point's folder name instead of one made of its parameters
+            folder = p.pop("folder")
+            if not isinstance(folder, str) or _safe(folder) != folder:
+                raise ConfigError(f"sweep.points[{i}].folder: letters, digits, '.', '_', '-' only, got {folder!r}")
+            folders[i] = folder
         for key in p:
             _check_key(str(key), f"points[{i}].{key}")
+        explicit[i] = p
     if not axis_values and not explicit:
         axis_values = {}  # a single point: the base itself
     seeds = _seeds(data)
@@ -179,10 +189,11 @@ def expand(data: dict, base_dir=".", default_name="sweep") -> Sweep:
         combos = [dict(zip(axis_values, combo)) for combo in _product(list(axis_values.values()))] if axis_values else []
         if not axis_values and not explicit:
             combos = [{}]
+        n_axes = len(combos)
         combos += [{str(k): v for k, v in p.items()} for p in explicit]
-        for params in combos:
+        for i, params in enumerate(combos):
             for seed in seeds:
-                points.append(_point(base, params, seed, labels, "", None, None))
+                points.append(_point(base, params, seed, labels, "", None, None, folders.get(i - n_axes)))
     names = [p.name for p in points]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
@@ -327,11 +338,14 @@ def _fmt(value) -> str:
     return str(value)
 
 
-def _point(base, params, seed, labels, prefix, chain, previous) -> Point:
+def _point(base, params, seed, labels, prefix, chain, previous, folder=None) -> Point:
     mapping = copy.deepcopy(base)
     parts = [prefix] if prefix else []
-    for key, value in params.items():
-        parts.append(f"{labels.get(key, key)}-{_fmt(value)}")
+    if folder:
+        parts.append(folder)
+    else:
+        for key, value in params.items():
+            parts.append(f"{labels.get(key, key)}-{_fmt(value)}")
     if seed is not None:
         parts.append(f"seed-{seed}")
     name = _safe("__".join(parts)) if parts else "base"

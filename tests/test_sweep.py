@@ -1,0 +1,358 @@
+"""Sweeps: sweep files, point folders, executors (in-process, a 2-worker Dask cluster), robustness, results.
+
+Tiny points: 2 lattice layers of 9 x 9 spheres of 0.16 mm in a 1.6 mm periodic cell at 400 Hz
+for 0.1 cycles (about 1 s each on one core).
+"""
+
+import csv
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+import yaml
+
+from warpdem.config import load_mapping
+from warpdem.errors import ConfigError
+from warpdem.sweep import expand, load_sweep, run_sweep
+from warpdem.sweep.results import WALL_CLOCK, fit_inverse, plot_wavelength
+from warpdem.sweep.worker import read_record
+
+ROOT = Path(__file__).resolve().parents[1]
+
+BASE = {
+    "container": {"size": [1.6e-3, 1.6e-3, 6.0e-3], "periodic": [True, True], "lid": False},
+    "vibration": {"gamma": 2.5, "frequency": 400.0},
+    "particles": {"layers": [{"diameter": 1.6e-4, "count": 2, "species": 0}], "delta": 0.005, "jitter": 0.002,
+                  "seed": 1},
+    "time": {"cycles": 0.1},
+    "statistics": True,
+    "output": {"snapshots_per_cycle": 4, "observables_per_cycle": 16, "checkpoint_every_cycles": 0.05},
+}
+
+
+def sweep_file(tmp_path, name="tiny", **extra):
+    data = {"name": name, "base": BASE, "axes": {"vibration.gamma": [2.0, 3.0]}, "repeats": 2,
+            "points": [{"vibration.gamma": -1.0}]}  # fails validation: Gamma must be >= 0
+    data.update(extra)
+    data = {k: v for k, v in data.items() if v is not None}
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def table(path):
+    """CSV rows without the wall-clock columns, errors without their time stamps."""
+    rows = list(csv.DictReader(open(path)))
+    for r in rows:
+        for c in list(r):
+            if c.split(" ")[0].removesuffix("_mean").removesuffix("_std") in WALL_CLOCK:
+                del r[c]
+        if "error" in r:
+            r["error"] = r["error"].split(" ", 1)[-1]
+    return rows
+
+
+# ---------------------------------------------------------------- sweep files
+def test_sweep_file_expands_axes_ranges_points_repeats_and_f_star():
+    sweep = expand({"base": BASE, "axes": {"vibration.gamma": {"start": 2.0, "stop": 3.0, "step": 0.5},
+                                           "f_star": {"start": 1.0, "stop": 2.0, "num": 2}},
+                    "points": [{"vibration.gamma": 4.0, "vibration.frequency": 100.0}], "seeds": [3, 4]})
+    assert len(sweep.points) == (3 * 2 + 1) * 2
+    names = [p.name for p in sweep.points]
+    assert names[0] == "gamma-2__f_star-1__seed-3" and "gamma-4__frequency-100__seed-4" in names
+    p = sweep.points[7]  # gamma 2.5, f* 2, seed 4 (the last axis and the seed vary fastest)
+    assert p.params == {"vibration.gamma": 2.5, "f_star": 2.0} and p.seed == 4
+    h = 2 * 1.6e-4
+    assert p.mapping["vibration"]["frequency"] == pytest.approx(2.0 * math.sqrt(9.81 / h), rel=1e-12)
+    assert p.mapping["particles"]["seed"] == 4 and p.mapping["seed"] == 4 and p.mapping["name"] == p.name
+    assert BASE["particles"]["seed"] == 1  # the base is not modified
+    assert sweep.axes == ["vibration.gamma", "f_star", "vibration.frequency"]
+    log = expand({"base": BASE, "axes": {"vibration.frequency": {"start": 100, "stop": 400, "num": 3, "log": True}}})
+    assert [p.params["vibration.frequency"] for p in log.points] == pytest.approx([100.0, 200.0, 400.0])
+
+
+def test_chain_expands_up_then_down_per_other_axis_and_seed():
+    sweep = expand({"base": BASE, "axes": {"vibration.gamma": [3.0, 2.0, 4.0], "vibration.frequency": [300.0, 400.0]},
+                    "chain": {"axis": "vibration.gamma", "direction": "up_down"}})
+    chain0 = [p for p in sweep.points if p.chain[0] == 0]
+    assert [p.params["vibration.gamma"] for p in chain0] == [2.0, 3.0, 4.0, 3.0, 2.0]
+    assert [p.branch for p in chain0] == ["up", "up", "up", "down", "down"]
+    assert chain0[0].previous is None and all(b.previous == a.name for a, b in zip(chain0, chain0[1:]))
+    assert len(sweep.points) == 10 and {p.params["vibration.frequency"] for p in chain0} == {300.0}
+
+
+@pytest.mark.parametrize("data, message", [
+    ({"axes": {"vibration.gama": [1.0]}}, "sweep.axes.vibration.gama: 'vibration.gama' is not a config key (did you mean 'vibration.gamma'?)"),
+    ({"axis": {}}, "unknown key 'axis' (did you mean 'axes'?)"),
+    ({"axes": {"vibration.gamma": {"start": 1.0}}}, "sweep.axes.vibration.gamma: a range needs start and stop (missing stop)"),
+    ({"axes": {"vibration.gamma": {"start": 1.0, "stop": 2.0}}}, "exactly one of num (points) or step"),
+    ({"repeats": 0}, "sweep.repeats: must be an integer in [1, 10000]"),
+    ({"axes": {"f_star": [0.3]}, "base": {**BASE, "particles": {"file": "x.npz"}}}, "f_star needs particles.layers"),
+    ({"axes": {"vibration.gamma": [1.0]}, "chain": "vibration.frequency"}, "sweep.chain.axis: 'vibration.frequency' is not one of the axes"),
+    ({"axes": {"vibration.gamma": [1.0, 1.0]}}, "two points have the same parameters"),
+])
+def test_bad_sweep_files_give_one_line_errors_naming_the_key(data, message):
+    with pytest.raises(ConfigError) as err:
+        expand({"base": BASE, **data})
+    assert message in str(err.value) and "\n" not in str(err.value)
+
+
+def test_sweep_file_base_path_is_relative_to_the_sweep_file(tmp_path):
+    (tmp_path / "configs").mkdir()
+    (tmp_path / "configs" / "base.yaml").write_text(yaml.safe_dump(BASE))
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump({"base": "configs/base.yaml", "set": {"time.cycles": 0.2},
+                                                     "axes": {"vibration.gamma": [2.0]}}))
+    sweep = load_sweep(tmp_path / "s.yaml")
+    assert sweep.name == "s" and sweep.points[0].mapping["time"]["cycles"] == 0.2
+
+
+def test_configs_sweeps_expand():
+    """The shipped sweeps: the mono pattern map (>= 30 points), the Fig. 5 scans, the nine cases."""
+    mono = load_sweep(ROOT / "configs" / "sweeps" / "mono_pattern_map.yaml")
+    assert len(mono.points) >= 30
+    f_star = [p.mapping["vibration"]["frequency"] * math.sqrt(7 * 1.6e-4 / 9.81) for p in mono.points]
+    assert min(f_star) == pytest.approx(0.2) and max(f_star) == pytest.approx(1.0)
+    fig5 = load_sweep(ROOT / "configs" / "sweeps" / "fig5_wavelength_scans.yaml")
+    assert {p.mapping["vibration"]["gamma"] for p in fig5.points} == {2.9, 4.0, 6.0}
+    nine = load_sweep(ROOT / "configs" / "sweeps" / "paper_nine_cases.yaml")
+    assert len(nine.points) == 9
+    for p in nine.points:
+        species = len(p.mapping["particles"]["layers"])
+        kind = {1: "mono", 2: "binary", 3: "ternary"}[species]
+        g, f = p.mapping["vibration"]["gamma"], p.mapping["vibration"]["frequency"]
+        paper = load_mapping(ROOT / "configs" / f"paper_{kind}_g{g:g}_f{f:g}.yaml")  # 8e-05 as a number
+        paper.pop("name")
+        assert {k: v for k, v in p.mapping.items() if k != "name"} == paper and p.name == f"{kind}_g{g:g}_f{f:g}"
+
+
+# ---------------------------------------------------------------- runs
+@pytest.fixture(scope="module")
+def swept(tmp_path_factory):
+    """The same sweep on a 2-worker local Dask cluster and in this process."""
+    from warpdem.sweep.executors import local_cpu
+
+    tmp = tmp_path_factory.mktemp("sweep")
+    sweep = load_sweep(sweep_file(tmp))
+    cluster, client = local_cpu(2, dashboard=None)
+    try:
+        t0 = time.perf_counter()
+        on_cluster = run_sweep(sweep, tmp / "cluster", client=client, device="cpu", quiet=True)
+        cluster_time = time.perf_counter() - t0
+    finally:
+        client.close()
+        cluster.close()
+    in_process = run_sweep(sweep, tmp / "inprocess", device="cpu", quiet=True)
+    return {"sweep": sweep, "cluster": on_cluster, "inprocess": in_process, "cluster_time": cluster_time}
+
+
+def test_two_worker_cluster_runs_the_sweep_end_to_end(swept):
+    res = swept["cluster"]
+    out = res.folder
+    assert (res.finished, res.failed) == (4, 2)
+    for name in ("results.csv", "results_aggregated.csv", "results.h5", "sweep.yaml", "plan.json", "fits.json"):
+        assert (out / name).stat().st_size > 0, name
+    for png in ("pattern_map.png", "wavelength_vs_frequency.png"):
+        assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and (out / png).stat().st_size > 10_000
+    rows = {r["name"]: r for r in csv.DictReader(open(out / "results.csv"))}
+    ok = rows["gamma-3__seed-2"]
+    assert ok["status"] == "finished" and float(ok["gamma [1]"]) == pytest.approx(3.0)
+    assert float(ok["frequency [Hz]"]) == 400.0 and float(ok["f_star [1]"]) == pytest.approx(400 * math.sqrt(3.2e-4 / 9.81))
+    assert int(ok["steps [1]"]) > 3000 and float(ok["dissipated_power_peak [W]"]) > 0
+    # each point is an ordinary run folder, analysed, with its provenance
+    folder = out / "points" / "gamma-3__seed-2"
+    for name in ("config.yaml", "trajectory.h5md", "checkpoint.npz", "analysis/summary.json", "final_state.npz"):
+        assert (folder / name).exists(), name
+    record = read_record(folder)
+    prov = record["provenance"]
+    assert prov["device"] == "cpu" and prov["seed"] == 2 and prov["particles_seed"] == 2
+    assert prov["warpdem_version"] and prov["warp_version"] and len(prov["physics_hash"]) == 64
+    workers = {read_record(p)["provenance"]["dask_worker"] for p in (out / "points").iterdir()}
+    assert len(workers) == 2 and None not in workers  # both workers ran points
+    # repeats aggregated: one row per Gamma, two repeats each
+    agg = {r["vibration.gamma"]: r for r in csv.DictReader(open(out / "results_aggregated.csv"))}
+    assert agg["3.0"]["repeats"] == "2" and agg["3.0"]["finished"] == "2" and agg["-1.0"]["failed"] == "2"
+    assert sum(int(c.split(":")[1]) for c in agg["3.0"]["label_counts"].split(";")) == 2
+    seeds = [rows[f"gamma-3__seed-{s}"] for s in (1, 2)]
+    peaks = [float(r["dissipated_power_peak [W]"]) for r in seeds]
+    assert peaks[0] != peaks[1]  # the seeds jitter the lattice differently
+    assert float(agg["3.0"]["dissipated_power_peak_mean [W]"]) == pytest.approx(np.mean(peaks), rel=1e-12)
+    assert float(agg["3.0"]["dissipated_power_peak_std [W]"]) == pytest.approx(np.std(peaks, ddof=1), rel=1e-9)
+    with h5py.File(out / "results.h5") as h:
+        np.testing.assert_array_equal(h["points/gamma"][()], [float(r["gamma [1]"]) for r in rows.values()])
+        assert h["points/wavelength"].attrs["unit"] == "m" and len(h["aggregated/repeats"]) == 3
+
+
+def test_a_point_failing_validation_is_recorded_failed_while_the_rest_complete(swept):
+    out = swept["cluster"].folder
+    rows = {r["name"]: r for r in csv.DictReader(open(out / "results.csv"))}
+    bad = rows["gamma--1__seed-1"]
+    assert bad["status"] == "failed" and "ConfigError: 'vibration.gamma' = -1.0 is out of range" in bad["error"]
+    record = read_record(out / "points" / "gamma--1__seed-1")
+    assert record["status"] == "failed" and record["attempts"] == 1  # a config error is not retried
+    assert [r["status"] for n, r in rows.items() if not n.startswith("gamma--1")] == ["finished"] * 4
+
+
+def test_in_process_and_cluster_give_identical_tables(swept):
+    a, b = swept["cluster"].folder, swept["inprocess"].folder
+    assert table(a / "results.csv") == table(b / "results.csv")
+    assert table(a / "results_aggregated.csv") == table(b / "results_aggregated.csv")
+    assert "wall_time_mean [s]" not in table(a / "results_aggregated.csv")[0]
+    with h5py.File(a / "results.h5") as ha, h5py.File(b / "results.h5") as hb:
+        for name in ("gamma", "wavelength", "collision_frequency_peak", "dissipated_power_peak", "steps"):
+            np.testing.assert_array_equal(ha[f"points/{name}"][()], hb[f"points/{name}"][()])
+    # bitwise: the final states of the same point
+    for p in ("gamma-2__seed-1", "gamma-3__seed-2"):
+        with np.load(a / "points" / p / "final_state.npz") as x, np.load(b / "points" / p / "final_state.npz") as y:
+            np.testing.assert_array_equal(x["positions"], y["positions"])
+
+
+def test_rerun_skips_finished_points_and_refuses_a_changed_sweep(swept, tmp_path):
+    out = swept["inprocess"].folder
+    before = {p.name: (p / "point.json").read_bytes() for p in (out / "points").iterdir()
+              if read_record(p)["status"] == "finished"}
+    again = run_sweep(swept["sweep"], out, device="cpu", quiet=True)
+    assert again.skipped == 4 and again.finished == 4 and again.wall_time < 5
+    assert {n: (out / "points" / n / "point.json").read_bytes() for n in before} == before
+    changed = load_sweep(sweep_file(tmp_path, set={"time.cycles": 0.2}))
+    with pytest.raises(ConfigError, match="holds a point of another sweep"):
+        run_sweep(changed, out, device="cpu", quiet=True)
+
+
+def test_killing_the_driver_loses_no_finished_point_and_the_rerun_resumes(tmp_path):
+    path = sweep_file(tmp_path, name="kill", axes={"vibration.gamma": [2.0, 2.5, 3.0]}, repeats=None, points=None,
+                      set={"time.cycles": 0.2})
+    out = tmp_path / "out"
+    driver = subprocess.Popen([sys.executable, "-m", "warpdem.cli", "-q", "sweep", str(path), "--out", str(out),
+                               "--device", "cpu"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    names = ["gamma-2", "gamma-2.5", "gamma-3"]
+    deadline = time.monotonic() + 120
+    try:
+        while time.monotonic() < deadline and driver.poll() is None:
+            records = {n: read_record(out / "points" / n) or {} for n in names}
+            done = [n for n in names if records[n].get("status") == "finished"]
+            busy = [n for n in names if records[n].get("status") == "running"
+                    and (out / "points" / n / "checkpoint.npz").exists()]
+            if done and busy:
+                break
+            time.sleep(0.01)
+        assert driver.poll() is None, driver.stderr.read().decode()[-2000:]
+        os.kill(driver.pid, signal.SIGKILL)  # the driver and, in-process, the point it runs
+        driver.wait()
+    finally:
+        if driver.poll() is None:
+            driver.kill()
+    finished = {n: (out / "points" / n / "point.json").read_bytes() for n in done}
+    from warpdem.cli import main
+
+    assert main(["-q", "sweep", str(path), "--out", str(out), "--device", "cpu"]) == 0
+    for n in names:
+        assert read_record(out / "points" / n)["status"] == "finished"
+    assert {n: (out / "points" / n / "point.json").read_bytes() for n in done} == finished  # not redone
+    resumed = read_record(out / "points" / busy[0])
+    assert resumed["resumed"] is True
+    assert "resumed at step" in (out / "points" / busy[0] / "config.yaml").read_text()
+    assert len(list(csv.DictReader(open(out / "results.csv")))) == 3
+
+
+def test_a_failing_point_is_retried_then_recorded(tmp_path, monkeypatch):
+    import warpdem.sweep.worker as worker
+
+    real = worker._run_folder
+    calls = []
+
+    def flaky(folder, config, device):
+        calls.append(folder.name)
+        if folder.name == "gamma-2" and calls.count("gamma-2") == 1:
+            raise RuntimeError("transient trouble")
+        if folder.name == "gamma-3":
+            raise RuntimeError("always broken")
+        return real(folder, config, device)
+
+    monkeypatch.setattr(worker, "_run_folder", flaky)
+    path = sweep_file(tmp_path, name="retry", axes={"vibration.gamma": [2.0, 3.0]}, repeats=None, points=None,
+                      retries=2)
+    res = run_sweep(load_sweep(path), tmp_path / "out", device="cpu", quiet=True)
+    assert (res.finished, res.failed) == (1, 1)
+    ok = read_record(tmp_path / "out" / "points" / "gamma-2")
+    assert ok["status"] == "finished" and ok["attempts"] == 2 and "transient trouble" in ok["errors"][0]
+    bad = read_record(tmp_path / "out" / "points" / "gamma-3")
+    assert bad["status"] == "failed" and bad["attempts"] == 3 and len(bad["errors"]) == 3
+    assert all("RuntimeError: always broken" in e for e in bad["errors"])
+
+
+def test_continuation_chain_starts_each_point_from_the_previous_final_state(tmp_path):
+    from warpdem.h5md import Trajectory
+
+    path = sweep_file(tmp_path, name="chain", axes={"vibration.gamma": [2.0, 3.0]}, repeats=None, points=None,
+                      chain="vibration.gamma", set={"time.cycles": 0.25})
+    res = run_sweep(load_sweep(path), tmp_path / "out", device="cpu", quiet=True)
+    names = ["chain0-00-up__gamma-2", "chain0-01-up__gamma-3", "chain0-02-down__gamma-2"]
+    assert res.finished == 3 and [r["name"] for r in res.rows] == names
+    assert [r["branch"] for r in res.rows] == ["up", "up", "down"]
+    for prev, cur in zip(names, names[1:]):
+        folder = tmp_path / "out" / "points" / cur
+        config = yaml.safe_load((folder / "config.yaml").read_text())
+        assert config["particles"] == {"file": str(folder / "initial_state.npz")}
+        record = read_record(folder)
+        assert record["continuation"]["from"] == prev and 0 <= record["continuation"]["max_shift"] < 1e-7
+        with np.load(tmp_path / "out" / "points" / prev / "final_state.npz") as a, \
+                np.load(folder / "initial_state.npz") as b:
+            np.testing.assert_allclose(b["positions"], a["positions"], rtol=0, atol=1e-7)
+            np.testing.assert_array_equal(b["velocities"], a["velocities"])
+            with Trajectory(folder) as traj:  # the point's first frame is that state
+                np.testing.assert_allclose(traj.positions[0], b["positions"], rtol=0, atol=2e-9)
+
+
+# ---------------------------------------------------------------- executors, fits, CLI
+def test_slurm_job_script_asks_one_gpu_one_thread_and_retires_before_the_walltime():
+    from warpdem.sweep.executors import job_script
+
+    script = job_script({"queue": "gpu", "account": "proj42", "walltime": "02:00:00", "memory": "64GB", "cores": 8,
+                         "job_script_prologue": ["module load cuda"]})
+    lines = script.splitlines()
+    for wanted in ("#SBATCH -p gpu", "#SBATCH -A proj42", "#SBATCH -t 02:00:00", "#SBATCH --gres=gpu:1",
+                   "#SBATCH --cpus-per-task=8", "module load cuda"):
+        assert wanted in lines, wanted
+    worker = next(line for line in lines if "dask_worker" in line or "dask-worker" in line)
+    assert "--nthreads 1 " in worker and worker.count("--nthreads") == 1
+    assert "--lifetime 6900s" in worker  # 2 h minus 5 min: the point checkpoints and resumes elsewhere
+
+
+def test_local_gpu_workers_are_pinned_one_gpu_each():
+    from warpdem.sweep.executors import gpu_worker_specs
+
+    specs = gpu_worker_specs(3)
+    assert [s["options"]["env"]["CUDA_VISIBLE_DEVICES"] for s in specs.values()] == ["0", "1", "2"]
+    assert all(s["options"]["nthreads"] == 1 for s in specs.values())
+
+
+def test_inverse_frequency_fit_and_wavelength_figure(tmp_path):
+    f = np.array([20.0, 30.0, 40.0, 60.0])
+    lam = 0.12 / f * (1 + np.array([0.01, -0.01, 0.005, 0.0]))
+    c, n, rms = fit_inverse(f, np.append(lam[:-1], np.nan))
+    assert n == 3 and c == pytest.approx(0.12, rel=0.01) and rms < 1e-4
+    assert fit_inverse(f, lam * 0 + 0.12 / f)[0] == pytest.approx(0.12, rel=1e-12)
+    agg = [{"gamma_mean": g, "frequency_mean": ff, "wavelength_mean": c0 / ff, "wavelength_std": math.nan,
+            "amplitude_mean": 1e-4, "amplitude_std": 1e-5} for g, c0 in ((2.9, 0.1), (4.0, 0.15)) for ff in f]
+    fits = plot_wavelength(agg, tmp_path / "w.png", tmp_path / "fits.json")
+    assert fits["4"]["c"] == pytest.approx(0.15, rel=1e-12) and fits["2.9"]["points"] == 4
+    assert json.loads((tmp_path / "fits.json").read_text())["2.9"]["c"] == pytest.approx(0.1)
+    assert (tmp_path / "w.png").stat().st_size > 10_000
+
+
+def test_cli_dry_run_lists_the_points(tmp_path, capsys):
+    from warpdem.cli import main
+
+    assert main(["sweep", str(sweep_file(tmp_path)), "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert "sweep tiny: 6 points, axes vibration.gamma" in out and "gamma-2__seed-1" in out
+    assert main(["sweep", str(tmp_path / "missing.yaml")]) == 2
+    assert "sweep file not found" in capsys.readouterr().err
