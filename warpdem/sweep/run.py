@@ -137,7 +137,7 @@ def run_sweep(sweep: Sweep, out, *, client=None, device=None, quiet=False, write
     _write_plan(sweep, out)
     tasks = tasks_of(sweep, out, device=device, busy_timeout=busy_timeout)
     t0 = time.perf_counter()
-    progress = _Progress(len(tasks), quiet=quiet, dashboard=getattr(client, "dashboard_link", None))
+    progress = _Progress(len(tasks), quiet=quiet, dashboard=_dashboard(client))
     try:
         if client is None:
             _in_process(tasks, progress, on_reply)
@@ -152,6 +152,17 @@ def run_sweep(sweep: Sweep, out, *, client=None, device=None, quiet=False, write
                        finished=sum(r["status"] == "finished" for r in res["rows"]),
                        failed=sum(r["status"] == "failed" for r in res["rows"]), skipped=progress.skipped,
                        figures=res["figures"], wall_time=time.perf_counter() - t0)
+
+
+def _dashboard(client):
+    """The Dask dashboard's address (it needs bokeh), or a note on how to get one; None in-process."""
+    if client is None:
+        return None
+    try:
+        import bokeh  # noqa: F401
+    except ImportError:
+        return "none (the dashboard needs bokeh: python3 -m pip install 'bokeh>=3.1')"
+    return getattr(client, "dashboard_link", None)
 
 
 def _in_process(tasks, progress, on_reply):
