@@ -143,14 +143,43 @@ def swept(tmp_path_factory):
     sweep = load_sweep(sweep_file(tmp))
     cluster, client = local_cpu(2, dashboard=None)
     try:
-        t0 = time.perf_counter()
         on_cluster = run_sweep(sweep, tmp / "cluster", client=client, device="cpu", quiet=True)
-        cluster_time = time.perf_counter() - t0
+        killed = _sweep_with_a_worker_killed(tmp, client)
     finally:
         client.close()
         cluster.close()
     in_process = run_sweep(sweep, tmp / "inprocess", device="cpu", quiet=True)
-    return {"sweep": sweep, "cluster": on_cluster, "inprocess": in_process, "cluster_time": cluster_time}
+    return {"sweep": sweep, "cluster": on_cluster, "inprocess": in_process, "killed": killed}
+
+
+def _sweep_with_a_worker_killed(tmp, client):
+    """A second sweep on the cluster; the worker of the first point to checkpoint is killed (SIGKILL)."""
+    import threading
+
+    path = sweep_file(tmp, name="wk", axes={"vibration.gamma": [2.0, 3.0]}, repeats=None, points=None,
+                      set={"time.cycles": 0.2})
+    out = tmp / "worker_killed"
+    victim = {}
+    stop = threading.Event()
+
+    def killer():
+        while not stop.is_set() and not victim:
+            for n in ("gamma-2", "gamma-3"):
+                record = read_record(out / "points" / n) or {}
+                if record.get("status") == "running" and (out / "points" / n / "checkpoint.npz").exists():
+                    victim.update(name=n, pid=record["provenance"]["pid"])
+                    os.kill(victim["pid"], signal.SIGKILL)
+                    break
+            time.sleep(0.01)
+
+    thread = threading.Thread(target=killer, daemon=True)
+    thread.start()
+    try:
+        result = run_sweep(load_sweep(path), out, client=client, device="cpu", quiet=True)
+    finally:
+        stop.set()
+        thread.join()
+    return {"result": result, "victim": victim, "folder": out}
 
 
 def test_two_worker_cluster_runs_the_sweep_end_to_end(swept):
@@ -224,6 +253,35 @@ def test_rerun_skips_finished_points_and_refuses_a_changed_sweep(swept, tmp_path
     changed = load_sweep(sweep_file(tmp_path, set={"time.cycles": 0.2}))
     with pytest.raises(ConfigError, match="holds a point of another sweep"):
         run_sweep(changed, out, device="cpu", quiet=True)
+
+
+def test_a_killed_worker_s_point_is_rescheduled_and_resumes_from_its_checkpoint(swept):
+    killed = swept["killed"]
+    victim = killed["victim"]
+    assert victim, "no worker was killed: the points finished before a checkpoint was seen"
+    assert killed["result"].finished == 2 and killed["result"].failed == 0
+    record = read_record(killed["folder"] / "points" / victim["name"])
+    assert record["status"] == "finished" and record["resumed"] is True
+    assert record["provenance"]["pid"] != victim["pid"]  # finished by another worker process
+    assert "resumed at step" in (killed["folder"] / "points" / victim["name"] / "config.yaml").read_text()
+
+
+def test_a_point_that_ran_to_its_end_but_lost_its_record_is_only_analysed(swept):
+    out = swept["inprocess"].folder
+    folder = out / "points" / "gamma-2__seed-2"
+    with np.load(folder / "final_state.npz") as z:
+        final = {k: z[k] for k in z.files}
+    config_before = (folder / "config.yaml").read_text()
+    (folder / "point.json").unlink()
+    (folder / "final_state.npz").unlink()
+    again = run_sweep(swept["sweep"], out, device="cpu", quiet=True)
+    record = read_record(folder)
+    assert again.finished == 4 and record["status"] == "finished" and record["resumed"] is False
+    assert (folder / "config.yaml").read_text() == config_before  # not run again
+    with np.load(folder / "final_state.npz") as z:  # rebuilt from the end checkpoint and the trajectory
+        for k in ("positions", "velocities", "angular_velocities", "diameters", "species"):
+            np.testing.assert_array_equal(z[k], final[k])
+    assert table(out / "results.csv") == table(swept["cluster"].folder / "results.csv")
 
 
 def test_killing_the_driver_loses_no_finished_point_and_the_rerun_resumes(tmp_path):
