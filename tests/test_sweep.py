@@ -414,3 +414,15 @@ def test_cli_dry_run_lists_the_points(tmp_path, capsys):
     assert "sweep tiny: 6 points, axes vibration.gamma" in out and "gamma-2__seed-1" in out
     assert main(["sweep", str(tmp_path / "missing.yaml")]) == 2
     assert "sweep file not found" in capsys.readouterr().err
+
+
+def test_report_of_a_sweep_folder_has_both_figures_the_table_and_the_failures(swept):
+    from warpdem.cli import main
+
+    out = swept["cluster"].folder
+    assert main(["-q", "report", str(out)]) == 0
+    page = (out / "report" / "report.html").read_text()
+    assert page.count("data:image/png;base64,") == 2 and "gamma--1__seed-1" in page and "out of range" in page
+    md = (out / "report" / "report.md").read_text()
+    assert "4 finished, 2 failed" in md and "![Pattern map" in md and (out / "report" / "pattern_map.png").exists()
+    assert "| 3 | - | 2 | 2 | 0 |" in md  # Gamma 3: two repeats, both finished

@@ -124,10 +124,17 @@ def _renders(run_dir: Path, out: Path, pixels: int) -> list[tuple[str, Path]]:
 
 
 def write_report(run_dir, *, pixels=600) -> Path:
-    """Write ``RUN_DIR/report/report.html`` and ``report.md``; returns the HTML path."""
+    """Write ``RUN_DIR/report/report.html`` and ``report.md``; returns the HTML path.
+
+    A sweep folder (``warpdem sweep``) gets the sweep's report (:mod:`warpdem.sweep.report`).
+    """
     from .analysis.run import analyze_run
 
     run_dir = Path(run_dir)
+    from .sweep.report import is_sweep_folder, write_sweep_report
+
+    if is_sweep_folder(run_dir):
+        return write_sweep_report(run_dir)
     out = run_dir / "report"
     out.mkdir(exist_ok=True)
     if not (run_dir / "analysis" / "summary.json").exists():

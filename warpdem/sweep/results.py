@@ -273,8 +273,9 @@ def plot_pattern_map(agg, path):
         marker, colour = MARKERS.get(label, ("$?$", "k")) if label != "failed" else ("$!$", "tab:orange")
         temporal = r.get("temporal") or ""
         face = colour if temporal in ("f/2", "f/4") else "none"
-        ax.scatter([x], [y], marker=marker, s=60, edgecolors=colour, facecolors=face if marker not in ("x", "|") and not marker.startswith("$") else colour,
-                   label=label if label not in shown else None, zorder=3)
+        style = ({"c": colour} if marker in ("x", "|") or marker.startswith("$")  # unfilled markers
+                 else {"edgecolors": colour, "facecolors": face})
+        ax.scatter([x], [y], marker=marker, s=60, label=label if label not in shown else None, zorder=3, **style)
         shown.add(label)
         if r.get("branch"):
             ax.annotate(r["branch"][0], (x, y), textcoords="offset points", xytext=(4, 4), fontsize=7)
