@@ -20,7 +20,7 @@ import pytest
 import yaml
 
 from warpdem.config import load_mapping
-from warpdem.errors import ConfigError
+from warpdem.errors import ConfigError, ParticleInputError
 from warpdem.sweep import expand, load_sweep, run_sweep
 from warpdem.sweep.results import WALL_CLOCK, fit_inverse, plot_wavelength
 from warpdem.sweep.worker import read_record
@@ -145,11 +145,19 @@ def swept(tmp_path_factory):
     try:
         on_cluster = run_sweep(sweep, tmp / "cluster", client=client, device="cpu", quiet=True)
         killed = _sweep_with_a_worker_killed(tmp, client)
+        # warpdem sweep --scheduler ADDRESS: a continuation chain on the existing scheduler
+        from warpdem.cli import main
+
+        chain = sweep_file(tmp, name="chain", axes={"vibration.gamma": [2.0, 3.0]}, repeats=None, points=None,
+                           chain={"axis": "vibration.gamma", "direction": "up"})
+        code = main(["-q", "sweep", str(chain), "--scheduler", cluster.scheduler_address, "--out", str(tmp / "chain"),
+                     "--device", "cpu"])
     finally:
         client.close()
         cluster.close()
     in_process = run_sweep(sweep, tmp / "inprocess", device="cpu", quiet=True)
-    return {"sweep": sweep, "cluster": on_cluster, "inprocess": in_process, "killed": killed}
+    return {"sweep": sweep, "cluster": on_cluster, "inprocess": in_process, "killed": killed,
+            "chain": (code, tmp / "chain")}
 
 
 def _sweep_with_a_worker_killed(tmp, client):
@@ -350,7 +358,7 @@ def test_continuation_chain_starts_each_point_from_the_previous_final_state(tmp_
     from warpdem.h5md import Trajectory
 
     path = sweep_file(tmp_path, name="chain", axes={"vibration.gamma": [2.0, 3.0]}, repeats=None, points=None,
-                      chain="vibration.gamma", set={"time.cycles": 0.25})
+                      chain="vibration.gamma")
     res = run_sweep(load_sweep(path), tmp_path / "out", device="cpu", quiet=True)
     names = ["chain0-00-up__gamma-2", "chain0-01-up__gamma-3", "chain0-02-down__gamma-2"]
     assert res.finished == 3 and [r["name"] for r in res.rows] == names
@@ -369,6 +377,36 @@ def test_continuation_chain_starts_each_point_from_the_previous_final_state(tmp_
                 np.testing.assert_allclose(traj.positions[0], b["positions"], rtol=0, atol=2e-9)
 
 
+def test_a_chain_on_an_existing_scheduler_runs_its_points_in_order(swept):
+    code, out = swept["chain"]
+    assert code == 0
+    first, second = (read_record(out / "points" / n) for n in ("chain0-00-up__gamma-2", "chain0-01-up__gamma-3"))
+    assert first["status"] == second["status"] == "finished"
+    assert second["continuation"]["from"] == "chain0-00-up__gamma-2"
+    assert second["started_at"] >= first["finished_at"]  # the Dask dependency: after its predecessor
+    assert first["provenance"]["dask_worker"] and second["provenance"]["dask_worker"]
+
+
+def test_overlaps_of_a_final_state_are_separated_to_within_the_particle_file_tolerance():
+    from warpdem.config import SimulationConfig
+    from warpdem.sweep.continuation import separate_overlaps
+    from warpdem.validation import validate_particles
+
+    config = SimulationConfig.from_mapping(BASE)
+    d = np.full(4, 1.6e-4)
+    x = np.array([[4e-4, 4e-4, 8e-5 - 2e-8],               # 2e-8 m into the floor
+                  [8e-4, 8e-4, 3e-4], [8e-4, 8e-4 + 1.6e-4 - 1e-8, 3e-4],   # a pair 1e-8 m deep
+                  [1.6e-3 - 5e-5, 1e-3, 3e-4]])             # resting clear, near the periodic edge
+    with pytest.raises(ParticleInputError):
+        validate_particles(config, positions=x, diameters=d, velocities=0 * x, angular_velocities=0 * x, species=None)
+    y, shift = separate_overlaps(x, d, config.box)
+    validate_particles(config, positions=y, diameters=d, velocities=0 * x, angular_velocities=0 * x, species=None)
+    assert shift == pytest.approx(2e-8 - 2.5e-7 * 8e-5, rel=1e-6)  # the floor overlap less what the tolerance leaves
+    np.testing.assert_allclose(np.linalg.norm(y[1] - y[2]), 1.6e-4 * (1 - 2.5e-7), rtol=0, atol=1e-13)
+    np.testing.assert_array_equal(y[3], x[3])  # untouched
+    np.testing.assert_allclose(y[1] + y[2], x[1] + x[2], atol=1e-15)  # pushed apart symmetrically
+
+
 # ---------------------------------------------------------------- executors, fits, CLI
 def test_slurm_job_script_asks_one_gpu_one_thread_and_retires_before_the_walltime():
     from warpdem.sweep.executors import job_script
@@ -385,11 +423,24 @@ def test_slurm_job_script_asks_one_gpu_one_thread_and_retires_before_the_walltim
 
 
 def test_local_gpu_workers_are_pinned_one_gpu_each():
-    from warpdem.sweep.executors import gpu_worker_specs
+    """Without dask-cuda: a SpecCluster, worker i with CUDA_VISIBLE_DEVICES=i and one thread (no GPU needed)."""
+    from warpdem.sweep.executors import gpu_worker_specs, local_gpu
 
     specs = gpu_worker_specs(3)
     assert [s["options"]["env"]["CUDA_VISIBLE_DEVICES"] for s in specs.values()] == ["0", "1", "2"]
-    assert all(s["options"]["nthreads"] == 1 for s in specs.values())
+    pytest.importorskip("distributed")
+    try:
+        import dask_cuda  # noqa: F401
+        pytest.skip("dask-cuda is installed: LocalCUDACluster needs GPUs")
+    except ImportError:
+        pass
+    cluster, client = local_gpu(2, dashboard=None)
+    try:
+        seen = client.run(lambda: os.environ.get("CUDA_VISIBLE_DEVICES"))
+        assert sorted(seen.values()) == ["0", "1"] and set(client.nthreads().values()) == {1}
+    finally:
+        client.close()
+        cluster.close()
 
 
 def test_inverse_frequency_fit_and_wavelength_figure(tmp_path):

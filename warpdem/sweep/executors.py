@@ -53,7 +53,7 @@ def gpu_worker_specs(gpus: int) -> dict:
     distributed = _distributed()
     return {f"gpu{i}": {"cls": distributed.Nanny,
                         "options": {"nthreads": 1, "env": {"CUDA_VISIBLE_DEVICES": str(i)}, "memory_limit": 0,
-                                    "name": f"gpu{i}"}}
+                                    "name": f"gpu{i}", "host": "127.0.0.1"}}
             for i in range(gpus)}
 
 
@@ -68,7 +68,7 @@ def local_gpu(gpus: int, dashboard=":0"):
         cluster = LocalCUDACluster(n_workers=gpus, threads_per_worker=1, dashboard_address=dashboard,
                                    memory_limit=0)
     else:
-        scheduler = {"cls": distributed.Scheduler, "options": {"dashboard_address": dashboard}}
+        scheduler = {"cls": distributed.Scheduler, "options": {"dashboard_address": dashboard, "host": "127.0.0.1"}}
         cluster = distributed.SpecCluster(workers=gpu_worker_specs(gpus), scheduler=scheduler)
     return cluster, distributed.Client(cluster)
 
