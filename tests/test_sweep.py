@@ -90,13 +90,16 @@ def test_chain_expands_up_then_down_per_other_axis_and_seed():
 
 
 @pytest.mark.parametrize("data, message", [
-    ({"axes": {"vibration.gama": [1.0]}}, "sweep.axes.vibration.gama: 'vibration.gama' is not a config key (did you mean 'vibration.gamma'?)"),
+    ({"axes": {"vibration.gama": [1.0]}},
+     "sweep.axes.vibration.gama: 'vibration.gama' is not a config key (did you mean 'vibration.gamma'?)"),
     ({"axis": {}}, "unknown key 'axis' (did you mean 'axes'?)"),
-    ({"axes": {"vibration.gamma": {"start": 1.0}}}, "sweep.axes.vibration.gamma: a range needs start and stop (missing stop)"),
+    ({"axes": {"vibration.gamma": {"start": 1.0}}},
+     "sweep.axes.vibration.gamma: a range needs start and stop (missing stop)"),
     ({"axes": {"vibration.gamma": {"start": 1.0, "stop": 2.0}}}, "exactly one of num (points) or step"),
     ({"repeats": 0}, "sweep.repeats: must be an integer in [1, 10000]"),
     ({"axes": {"f_star": [0.3]}, "base": {**BASE, "particles": {"file": "x.npz"}}}, "f_star needs particles.layers"),
-    ({"axes": {"vibration.gamma": [1.0]}, "chain": "vibration.frequency"}, "sweep.chain.axis: 'vibration.frequency' is not one of the axes"),
+    ({"axes": {"vibration.gamma": [1.0]}, "chain": "vibration.frequency"},
+     "sweep.chain.axis: 'vibration.frequency' is not one of the axes"),
     ({"axes": {"vibration.gamma": [1.0, 1.0]}}, "two points have the same parameters"),
 ])
 def test_bad_sweep_files_give_one_line_errors_naming_the_key(data, message):
@@ -201,7 +204,8 @@ def test_two_worker_cluster_runs_the_sweep_end_to_end(swept):
     rows = {r["name"]: r for r in csv.DictReader(open(out / "results.csv"))}
     ok = rows["gamma-3__seed-2"]
     assert ok["status"] == "finished" and float(ok["gamma [1]"]) == pytest.approx(3.0)
-    assert float(ok["frequency [Hz]"]) == 400.0 and float(ok["f_star [1]"]) == pytest.approx(400 * math.sqrt(3.2e-4 / 9.81))
+    assert float(ok["frequency [Hz]"]) == 400.0
+    assert float(ok["f_star [1]"]) == pytest.approx(400 * math.sqrt(3.2e-4 / 9.81))
     assert int(ok["steps [1]"]) > 3000 and float(ok["dissipated_power_peak [W]"]) > 0
     # each point is an ordinary run folder, analysed, with its provenance
     folder = out / "points" / "gamma-3__seed-2"

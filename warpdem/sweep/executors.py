@@ -3,7 +3,7 @@
 Every executor calls the same :func:`warpdem.sweep.worker.run_point`, so results are identical
 (bitwise on CPU). Dask is imported only here, and only when a cluster is asked for.
 
-- :class:`InProcess`: one point at a time, in this process (no Dask needed);
+- in-process (``run_sweep(..., client=None)``): one point at a time, in this process, no Dask;
 - :func:`local_cpu`: ``distributed.LocalCluster`` with N single-threaded worker processes;
 - :func:`local_gpu`: one worker per GPU, each pinned to it: dask-cuda's ``LocalCUDACluster``
   when installed, else a ``distributed.SpecCluster`` of nannies with ``CUDA_VISIBLE_DEVICES``
@@ -23,21 +23,6 @@ def _distributed():
     except ImportError:
         raise MissingExtraError("warpdem sweep on a Dask cluster", "dask[distributed]", "sweep") from None
     return distributed
-
-
-class InProcess:
-    """Runs each submitted call at once, in order; futures are plain values."""
-
-    dashboard_link = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
-
-    def close(self):
-        pass
 
 
 def local_cpu(workers: int, dashboard=":0"):

@@ -65,7 +65,8 @@ def write_sweep_report(folder) -> Path:
         shutil.copyfile(path, out / path.name)
         md += [f"## {caption}", "", f"![{caption}]({path.name})", ""]
         data = base64.b64encode(path.read_bytes()).decode()
-        body += [f"<h2>{html.escape(caption)}</h2>", f'<img alt="{html.escape(caption)}" src="data:image/png;base64,{data}">']
+        body += [f"<h2>{html.escape(caption)}</h2>",
+                 f'<img alt="{html.escape(caption)}" src="data:image/png;base64,{data}">']
     if fits:
         md += ["## Fits lambda = c / f", "", "| Gamma | c [mm Hz] | points | rms residual [mm] |", "|---|---|---|---|"]
         body += ["<h2>Fits lambda = c / f</h2>", "<table><tr><th>Gamma</th><th>c [mm Hz]</th><th>points</th>"
@@ -89,8 +90,9 @@ def write_sweep_report(folder) -> Path:
     failed = [r for r in rows if r["status"] == "failed"]
     if failed:
         md += ["", "## Failed points", ""] + [f"- `{r['name']}`: {r['error']}" for r in failed]
-        body += ["<h2>Failed points</h2>", "<ul>"] + [f"<li><code>{html.escape(r['name'])}</code>: "
-                                                      f"{html.escape(str(r['error']))}</li>" for r in failed] + ["</ul>"]
+        body += ["<h2>Failed points</h2>", "<ul>"]
+        body += [f"<li><code>{html.escape(r['name'])}</code>: {html.escape(str(r['error']))}</li>" for r in failed]
+        body.append("</ul>")
     md += ["", "Tables: `results.csv`, `results_aggregated.csv`, `results.h5` in the sweep folder (docs/sweeps.md)."]
     (out / "report.md").write_text("\n".join(md) + "\n", encoding="utf-8")
     page = ("<!doctype html><html><head><meta charset='utf-8'><title>warpdem sweep report</title>"

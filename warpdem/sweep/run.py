@@ -16,7 +16,6 @@ Sweep folder::
 
 from __future__ import annotations
 
-import json
 import logging
 import math
 import sys

@@ -142,8 +142,6 @@ def expand(data: dict, base_dir=".", default_name="sweep") -> Sweep:
         for key in p:
             _check_key(str(key), f"points[{i}].{key}")
         explicit[i] = p
-    if not axis_values and not explicit:
-        axis_values = {}  # a single point: the base itself
     seeds = _seeds(data)
     retries = data.get("retries", 1)
     if not isinstance(retries, int) or isinstance(retries, bool) or not 0 <= retries <= 100:
@@ -166,7 +164,8 @@ def expand(data: dict, base_dir=".", default_name="sweep") -> Sweep:
     chain = data.get("chain")
     if chain is not None:
         if explicit:
-            raise ConfigError("sweep.chain: a continuation sweep takes its points from the axes only, not from 'points'")
+            raise ConfigError("sweep.chain: a continuation sweep takes its points from the axes only, "
+                              "not from 'points'")
         axis, direction = _chain(chain, axis_values)
         others = [k for k in axis_values if k != axis]
         values = axis_values[axis]
@@ -186,9 +185,9 @@ def expand(data: dict, base_dir=".", default_name="sweep") -> Sweep:
                         points.append(pt)
                         previous, pos = pt.name, pos + 1
     else:
-        combos = [dict(zip(axis_values, combo)) for combo in _product(list(axis_values.values()))] if axis_values else []
-        if not axis_values and not explicit:
-            combos = [{}]
+        combos = [dict(zip(axis_values, combo)) for combo in _product(list(axis_values.values()))]
+        if not axis_values:
+            combos = [] if explicit else [{}]  # no axes and no points: the base itself, once
         n_axes = len(combos)
         combos += [{str(k): v for k, v in p.items()} for p in explicit]
         for i, params in enumerate(combos):
@@ -226,8 +225,8 @@ def _check_key(key: str, where: str):
     if key in paths or any(p.startswith(key + ".") for p in paths):
         return
     close = difflib.get_close_matches(key, paths + [F_STAR], n=1)
-    raise ConfigError(f"sweep.{where}: '{key}' is not a config key" + (f" (did you mean '{close[0]}'?)" if close else "")
-                      + "; see docs/config.md")
+    hint = f" (did you mean '{close[0]}'?)" if close else ""
+    raise ConfigError(f"sweep.{where}: '{key}' is not a config key{hint}; see docs/config.md")
 
 
 def _values(spec, where) -> list:
@@ -239,7 +238,8 @@ def _values(spec, where) -> list:
     if isinstance(spec, dict):
         unknown = set(spec) - {"start", "stop", "num", "step", "log"}
         if unknown:
-            raise ConfigError(f"sweep.{where}: unknown range key '{sorted(unknown)[0]}' (start, stop, num or step, log)")
+            raise ConfigError(f"sweep.{where}: unknown range key '{sorted(unknown)[0]}' "
+                              f"(start, stop, num or step, log)")
         try:
             start, stop = float(spec["start"]), float(spec["stop"])
         except KeyError as exc:
