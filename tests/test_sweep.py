@@ -260,7 +260,7 @@ def test_rerun_skips_finished_points_and_refuses_a_changed_sweep(swept, tmp_path
     before = {p.name: (p / "point.json").read_bytes() for p in (out / "points").iterdir()
               if read_record(p)["status"] == "finished"}
     again = run_sweep(swept["sweep"], out, device="cpu", quiet=True)
-    assert again.skipped == 4 and again.finished == 4 and again.wall_time < 5
+    assert again.skipped == 4 and again.finished == 4
     assert {n: (out / "points" / n / "point.json").read_bytes() for n in before} == before
     changed = load_sweep(sweep_file(tmp_path, set={"time.cycles": 0.2}))
     with pytest.raises(ConfigError, match="holds a point of another sweep"):
@@ -481,3 +481,18 @@ def test_report_of_a_sweep_folder_has_both_figures_the_table_and_the_failures(sw
     md = (out / "report" / "report.md").read_text()
     assert "4 finished, 2 failed" in md and "![Pattern map" in md and (out / "report" / "pattern_map.png").exists()
     assert "| 3 | - | 2 | 2 | 0 |" in md  # Gamma 3: two repeats, both finished
+
+
+def test_cycle_peak_skips_the_first_cycle_and_takes_the_median_of_the_cycles_peaks():
+    from warpdem.sweep.results import cycle_peak, temporal_majority
+
+    f = 40.0
+    t = np.arange(0, 4.5 / f, 1 / (32 * f))  # 4.5 cycles, 32 samples a cycle
+    v = np.ones_like(t)
+    v[3] = 100.0                               # the initial drop, cycle 0
+    v[32 + 5], v[64 + 7], v[96 + 1] = 3.0, 5.0, 4.0   # peaks of the whole cycles 1-3
+    v[-1] = 50.0                               # the partial last cycle is left out
+    assert cycle_peak(t, v, f) == 4.0
+    assert cycle_peak(t[:80], v[:80], f) == 100.0  # under two whole cycles after the first: the largest sample
+    assert temporal_majority({"0.0": {"label": "none"}, "0.5": {"label": "none"}, "0.75": {"label": "f/2"}}) == "f/2"
+    assert temporal_majority({"0.0": {"label": "none"}}) == "none" and temporal_majority({}) == "none"

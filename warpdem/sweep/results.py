@@ -35,11 +35,11 @@ COLUMNS = [
     ("layer_depth", "m", "h = sum N_i d_i"),
     ("label", "-", "most frequent symmetry label over the analysed landings (docs/analysis.md); no_landing"),
     ("landings", "1", "landings analysed"),
-    ("temporal", "-", "most frequent temporal response over the snapshot phases: f, f/2, f/4 or none"),
+    ("temporal", "-", "most frequent temporal response over the snapshot phases (f, f/2, f/4; none if no other)"),
     ("wavelength", "m", "median over the landings"),
     ("amplitude", "m", "median surface peak-to-valley over the landings"),
-    ("collision_frequency_peak", "1/s", "largest pair-collision frequency sample (statistics runs)"),
-    ("dissipated_power_peak", "W", "largest dissipated-power sample (statistics runs)"),
+    ("collision_frequency_peak", "1/s", "pair-collision frequency peak per cycle (cycle_peak; statistics runs)"),
+    ("dissipated_power_peak", "W", "dissipated-power peak per cycle (cycle_peak; statistics runs)"),
     ("steps", "1", "steps run"),
     ("attempts", "1", "attempts of the last invocation"),
     ("wall_time", "s", "wall time of the last invocation (run and analysis)"),
@@ -84,7 +84,6 @@ def point_row(folder, config, task) -> dict:
     h = task.get("layer_depth")
     if h is None and layers:
         h = sum(item["diameter"] * item["count"] for item in layers)
-    temporal = Counter(v["label"] for v in (summary.get("temporal_response_by_phase") or {}).values())
     median = summary.get("median") or {}
     peaks = {}
     with Trajectory(folder) as traj:
@@ -92,8 +91,11 @@ def point_row(folder, config, task) -> dict:
         steps = int(traj.observable("com_height")[0][-1]) if "com_height" in names else -1
         for column, series in (("collision_frequency_peak", "statistics/pair_collision_frequency"),
                                ("dissipated_power_peak", "statistics/dissipated_power")):
-            values = traj.observable(series)[2] if series in names else np.array([])
-            peaks[column] = float(np.max(values)) if len(values) else math.nan
+            if series in names:
+                _, t, values, _ = traj.observable(series)
+                peaks[column] = cycle_peak(t, values, vib.frequency)
+            else:
+                peaks[column] = math.nan
     row = dict(task.get("params") or {})
     row.update({
         "name": task["name"], "status": "finished", "seed": -1 if task.get("seed") is None else int(task["seed"]),
@@ -101,7 +103,7 @@ def point_row(folder, config, task) -> dict:
         "frequency": vib.frequency, "f_star": vib.frequency * math.sqrt(h / g) if h and g > 0 else math.nan,
         "drive_amplitude": vib.amplitude, "layer_depth": h if h else math.nan,
         "label": _majority(summary.get("labels") or {}, "no_landing"), "landings": int(summary.get("count") or 0),
-        "temporal": _majority(dict(temporal)),
+        "temporal": temporal_majority(summary.get("temporal_response_by_phase") or {}),
         "wavelength": _num(median.get("wavelength")), "amplitude": _num(median.get("peak_to_valley")),
         **peaks, "steps": steps, "attempts": 1, "wall_time": math.nan, "error": "",
     })
@@ -110,6 +112,30 @@ def point_row(folder, config, task) -> dict:
 
 def _num(x):
     return math.nan if x is None else float(x)
+
+
+def cycle_peak(time, values, frequency) -> float:
+    """Typical peak of a series: the median over the cycles after the first of each cycle's largest sample.
+
+    The first cycle holds the lattice's initial drop onto the floor. Runs with fewer than two
+    whole cycles after it (and runs at rest) give the largest sample of the whole run.
+    """
+    t, v = np.asarray(time, float), np.asarray(values, float)
+    if not len(v):
+        return math.nan
+    if frequency > 0:
+        cycle = np.floor(t * frequency + 1e-9).astype(int)
+        whole = [c for c in range(1, int(cycle.max())) if np.any(cycle == c)]  # the last one may be partial
+        if len(whole) >= 2:
+            return float(np.median([v[cycle == c].max() for c in whole]))
+    return float(v.max())
+
+
+def temporal_majority(temporal: dict) -> str:
+    """The most frequent temporal response over the snapshot phases, ``none`` counted only if alone."""
+    counts = Counter(v["label"] for v in temporal.values())
+    patterned = {k: n for k, n in counts.items() if k != "none"}
+    return _majority(patterned or dict(counts))
 
 
 # ---------------------------------------------------------------- tables
