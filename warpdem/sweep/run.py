@@ -224,6 +224,10 @@ def main(args) -> int:
     from . import executors
     from .spec import load_sweep
 
+    for flag in ("workers", "local_gpus", "slurm"):
+        value = getattr(args, flag)
+        if value is not None and value < 1:
+            raise ConfigError(f"--{flag.replace('_', '-')} must be at least 1, got {value}")
     sweep = load_sweep(args.sweep)
     if args.job_script:
         print(executors.job_script(sweep.slurm))
