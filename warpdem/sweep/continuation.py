@@ -2,11 +2,12 @@
 
 The previous point's ``final_state.npz`` (positions, velocities and spins in the container
 frame, diameters, species) becomes this point's ``initial_state.npz``, its ``particles.file``.
-A config's particle file is checked like ``Simulation.from_particles`` with an overlap tolerance
-of 1e-6 of the radius (:func:`warpdem.validation.validate_particles`), while a vibrated layer
+A config's particle file is checked like ``Simulation.from_particles``, with an overlap tolerance
+of about the resting overlap under the layer's weight (:func:`warpdem.validation.validate_particles`,
+``materials.default_overlap_tolerance``), while a vibrated layer
 that ends in contact with the floor carries overlaps of 1e-8 m (1e-4 of the radius). So the
-overlaps beyond a quarter of that tolerance are taken out first, by the smallest moves that do
-it (:func:`separate_overlaps`); the largest move is recorded in the point's ``point.json``
+overlaps beyond half of that tolerance are taken out first, by the smallest moves that do it
+(:func:`separate_overlaps`); the largest move is recorded in the point's ``point.json``
 (``continuation.max_shift`` [m]). What does not carry over: the contact history (tangential
 springs, the hysteretic branch) and the drive phase (each point's clock starts at 0, so chain
 points should run whole cycles). docs/sweeps.md discusses it.
@@ -70,6 +71,17 @@ def separate_overlaps(positions, diameters, box, target=TARGET, iterations=200):
     return x, float(np.max(np.linalg.norm(x - x0, axis=1))) if len(x) else 0.0
 
 
+def _target(config, diameters) -> float:
+    """Half the overlap tolerance that the particle file will be checked with (validate_particles)."""
+    try:
+        from ..materials import default_overlap_tolerance
+
+        tol = default_overlap_tolerance(diameters, config.particle_material, config.wall_material, config.gravity)
+    except (ImportError, TypeError):  # an older or newer signature: the historical 1e-6
+        tol = 1e-6
+    return max(0.5 * float(tol), 1e-9)
+
+
 def prepare(previous_folder, folder, mapping) -> tuple[str, float]:
     """Write ``folder/initial_state.npz`` from the previous point's final state; (path, largest move [m])."""
     from ..config import SimulationConfig
@@ -80,10 +92,11 @@ def prepare(previous_folder, folder, mapping) -> tuple[str, float]:
     source = Path(previous_folder) / FINAL_STATE
     probe = dict(mapping)
     probe["particles"] = {"file": str(source)}
-    box = SimulationConfig.from_mapping(probe).box
+    config = SimulationConfig.from_mapping(probe)
     with np.load(source) as z:
         state = {k: z[k] for k in z.files if k != "max_shift"}
-    state["positions"], shift = separate_overlaps(state["positions"], state["diameters"], box)
+    state["positions"], shift = separate_overlaps(state["positions"], state["diameters"], config.box,
+                                                  target=_target(config, state["diameters"]))
     tmp = folder / (INITIAL_STATE + ".tmp.npz")
     state["max_shift"] = np.float64(shift)  # [m], read back by a resumed point
     np.savez(tmp, **state)
