@@ -192,12 +192,13 @@ def _on_dask(client, tasks, progress, on_reply):
         except Exception as exc:  # the task itself was lost (worker killed too often, cluster gone)
             error = f"{type(exc).__name__}: {exc}"
             record = read_record(task["folder"]) or {}
-            if record.get("status") != "finished":
+            status = "finished" if record.get("status") == "finished" else "failed"
+            if status == "failed":  # recorded by the driver: no worker could
                 write_record(task["folder"], {"name": task["name"], "status": "failed", "point_hash": task["key"],
                                               "attempts": record.get("attempts", 0), "errors": [error],
                                               "wall_time": math.nan, "params": task["params"], "row": None})
-            reply = {"name": task["name"], "status": record.get("status", "failed") if record.get(
-                "status") == "finished" else "failed", "folder": task["folder"], "skipped": False, "error": error}
+            reply = {"name": task["name"], "status": status, "folder": task["folder"], "skipped": False,
+                     "error": error}
         try:
             # tasks on workers, at most one per worker thread (the rest wait in the workers' queues)
             running = sum(min(len(v), client.nthreads().get(w, 1)) for w, v in client.processing().items())
