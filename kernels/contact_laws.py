@@ -12,10 +12,12 @@ are magnitudes along the unit normal pointing from the partner to the particle [
 
 import warp as wp
 
+from .ids import NormalModel
+
 #: Walton-Braun / Rocky hysteretic linear spring (paper Eq. 9), the default.
-NORMAL_HYSTERETIC = wp.constant(0)
+NORMAL_HYSTERETIC = wp.constant(int(NormalModel.HYSTERETIC))
 #: Linear spring-dashpot with damping from e (the LIGGGHTS/LAMMPS comparison model).
-NORMAL_SPRING_DASHPOT = wp.constant(1)
+NORMAL_SPRING_DASHPOT = wp.constant(int(NormalModel.SPRING_DASHPOT))
 
 #: Floor of the unloading branch as a fraction of the loading line (paper Eq. 9).
 UNLOADING_FLOOR = wp.constant(wp.float64(1.0e-3))

@@ -12,22 +12,25 @@ NEIGHBOR_OVERFLOW = wp.constant(3)  # more partners than the contact table holds
 CELL_OVERFLOW = wp.constant(4)  # more particles in one cell bucket than it holds
 NUM_ERROR_CODES = 5
 
-INT_SENTINEL = 2147483647
-
 
 @wp.struct
 class ErrorFlags:
-    """One entry per error code."""
+    """One entry per error code: the first event of that kind, with its own particle, step and value."""
 
     raised: wp.array(dtype=wp.int32)  # 1 once the error occurred
-    particle: wp.array(dtype=wp.int32)  # lowest offending particle index
-    step: wp.array(dtype=wp.int32)  # first step at which it occurred
-    value: wp.array(dtype=wp.float64)  # largest offending value (speed, overlap ratio, count)
+    particle: wp.array(dtype=wp.int32)  # the particle of the first event
+    step: wp.array(dtype=wp.int64)  # its step
+    value: wp.array(dtype=wp.float64)  # its offending value (speed, overlap ratio, count)
 
 
 @wp.func
-def raise_error(errors: ErrorFlags, code: wp.int32, particle: wp.int32, step: wp.int32, value: wp.float64):
-    errors.raised[code] = 1
-    wp.atomic_min(errors.particle, code, particle)
-    wp.atomic_min(errors.step, code, step)
-    wp.atomic_max(errors.value, code, value)
+def raise_error(errors: ErrorFlags, code: wp.int32, particle: wp.int32, step: wp.int64, value: wp.float64):
+    """Record an event; only the first one per code is kept (the thread that sets the flag).
+
+    Steps are launched in order, so the kept event is of the earliest step; among the threads of
+    one step any one may win (the lowest index on the CPU, which runs them in order).
+    """
+    if wp.atomic_cas(errors.raised, code, 0, 1) == 0:
+        errors.particle[code] = particle
+        errors.step[code] = step
+        errors.value[code] = value

@@ -17,7 +17,8 @@ from .contact_laws import (
 )
 from .drive import Drive, container_acceleration
 from .errors import WALL_PENETRATION, ErrorFlags, raise_error
-from .state import Box, ContactTable, Particles, Walls, minimum_image, reset_contact
+from .contacts import ContactTable, contact_slot, reset_contact
+from .state import Box, Particles, Walls, minimum_image
 from .stats import ContactStats, book_pair, book_wall, contact_work, rolling_work, sliding_work
 
 
@@ -129,7 +130,7 @@ def body_and_wall_forces(
     gravity: wp.vec3d,
     damping_rate: wp.float64,
     dt: wp.float64,
-    tangential_dt: wp.float64,
+    history_dt: wp.float64,
     clock: wp.array(dtype=wp.int64),
     penetration_limit: wp.float64,
     errors: ErrorFlags,
@@ -138,8 +139,9 @@ def body_and_wall_forces(
     """Gravity, the container's inertial force, optional settling drag, and wall contacts.
 
     ``damping_rate`` [1/s] is the settling drag (force -rate m v, torque -rate I w);
-    it is zero during vibration. Forces are evaluated at t = clock dt; ``tangential_dt``
-    [s] scales the tangential increments (0 for the initial force evaluation).
+    it is zero during vibration. Forces are evaluated at t = clock dt; ``history_dt``
+    [s] is the time over which the history advances (dt; 0 for the initial force evaluation,
+    which must not move the tangential springs).
     """
     i = wp.tid()
     step = clock[0]
@@ -152,9 +154,8 @@ def body_and_wall_forces(
     f = m * (gravity + frame) - (damping_rate * m) * v
     tq = -(damping_rate / particles.inv_inertia[i]) * w
     x = particles.position[i]
-    cap = wall_contacts.capacity
-    for wall in range(cap):
-        slot = i * cap + wall
+    for wall in range(wall_contacts.capacity):
+        slot = contact_slot(wall_contacts, i, wall)
         if walls.enabled[wall] == 0:
             continue
         n = walls.normal[wall]
@@ -164,16 +165,16 @@ def body_and_wall_forces(
             if wall_contacts.overlap[slot] != wp.float64(0.0):
                 diss, shear, slide, roll = contact_release(
                     wall_contacts, slot, S, n, vc, w, params.tangential_ratio * particles.wall_stiffness[i],
-                    tangential_dt,
+                    history_dt,
                 )
                 if stats.enabled != 0:
                     book_wall(stats, i, diss, shear, slide, roll)
             continue
         if S > penetration_limit * r:
-            raise_error(errors, WALL_PENETRATION, i, wp.int32(step), S / r)
+            raise_error(errors, WALL_PENETRATION, i, step, S / r)
         began = wall_contacts.overlap[slot] == wp.float64(0.0)
         F, ft, mr, diss, shear, slide, roll = contact_update(
-            wall_contacts, slot, S, n, vc, w, particles.wall_stiffness[i], m, r, params, tangential_dt
+            wall_contacts, slot, S, n, vc, w, particles.wall_stiffness[i], m, r, params, history_dt
         )
         if stats.enabled != 0:
             book_wall(stats, i, diss, shear, slide, roll)
@@ -204,9 +205,8 @@ def pair_forces(
     mi = particles.mass[i]
     fi = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
     ti = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
-    cap = contacts.capacity
     for k in range(contacts.count[i]):
-        slot = i * cap + k
+        slot = contact_slot(contacts, i, k)
         j = contacts.partner[slot]
         rj = particles.radius[j]
         dx = minimum_image(xi - particles.position[j], box)
@@ -247,3 +247,18 @@ def pair_forces(
         wp.atomic_add(particles.torque, j, wp.cross(-rj * n, ft) - mr)
     wp.atomic_add(particles.force, i, fi)
     wp.atomic_add(particles.torque, i, ti)
+
+
+def compute(*, particles, walls, box, pair_table, wall_table, pair_params, wall_params, drive, gravity,
+            damping_rate, dt, history_dt, clock, penetration_limit, errors, stats, device):
+    """Launch one force evaluation: body forces and walls (which initialise force and torque), then pairs.
+
+    ``dt`` [s] places the drive at t = clock dt; ``history_dt`` [s] is the time over which the
+    contact histories advance (dt in a step, 0 for the initial evaluation); ``damping_rate``
+    [1/s] the settling drag; ``penetration_limit`` in radii.
+    """
+    n = particles.position.shape[0]
+    wp.launch(body_and_wall_forces, n, device=device, inputs=[
+        particles, walls, wall_table, wall_params, drive, gravity, damping_rate, dt, history_dt, clock,
+        penetration_limit, errors, stats])
+    wp.launch(pair_forces, n, device=device, inputs=[particles, box, pair_table, pair_params, history_dt, stats])

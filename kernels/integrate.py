@@ -55,8 +55,8 @@ def kick(
     x = particles.position[i]
     check = wp.dot(v, v) + wp.dot(w, w) + wp.dot(x, x)
     if not wp.isfinite(check):
-        raise_error(errors, NONFINITE, i, wp.int32(clock[0]), wp.float64(0.0))
+        raise_error(errors, NONFINITE, i, clock[0], wp.float64(0.0))
     else:
         speed = wp.length(v)
         if speed > speed_limit:
-            raise_error(errors, RUNAWAY_SPEED, i, wp.int32(clock[0]), speed)
+            raise_error(errors, RUNAWAY_SPEED, i, clock[0], speed)

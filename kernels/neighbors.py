@@ -16,7 +16,8 @@ round trip; the host wraps the rebuild in ``wp.capture_if``.
 import warp as wp
 
 from .errors import CELL_OVERFLOW, NEIGHBOR_OVERFLOW, ErrorFlags, raise_error
-from .state import Box, ContactTable
+from .contacts import ContactTable, contact_slot, copy_contact, reset_contact
+from .state import Box
 
 
 @wp.struct
@@ -60,7 +61,7 @@ def bin_particles(points: wp.array(dtype=wp.vec3), grid: CellGrid, clock: wp.arr
     if k < grid.bucket_capacity:
         grid.members[b * grid.bucket_capacity + k] = i
     else:
-        raise_error(errors, CELL_OVERFLOW, i, wp.int32(clock[0]), wp.float64(k + 1))
+        raise_error(errors, CELL_OVERFLOW, i, clock[0], wp.float64(k + 1))
 
 
 @wp.kernel
@@ -128,27 +129,17 @@ def prepare_grid_points(
 
 @wp.func
 def carry_history(old: ContactTable, fresh: ContactTable, i: wp.int32, j: wp.int32, new_slot: wp.int32):
-    """Copy the history of pair (i, j) from the old row of i into new_slot (zero if absent)."""
-    cap = old.capacity
+    """Copy the history of pair (i, j) from the old row of i into new_slot (fresh history if absent)."""
     found = wp.int32(-1)
     for k in range(old.count[i]):
-        if old.partner[i * cap + k] == j:
-            found = i * cap + k
-    fresh.partner[new_slot] = j
+        s = contact_slot(old, i, k)
+        if old.partner[s] == j:
+            found = s
     if found >= 0:
-        fresh.normal_force[new_slot] = old.normal_force[found]
-        fresh.overlap[new_slot] = old.overlap[found]
-        fresh.tangential_force[new_slot] = old.tangential_force[found]
-        fresh.sliding[new_slot] = old.sliding[found]
-        if old.rolling != 0:
-            fresh.rolling_torque[new_slot] = old.rolling_torque[found]
+        copy_contact(old, found, fresh, new_slot)
     else:
-        fresh.normal_force[new_slot] = wp.float64(0.0)
-        fresh.overlap[new_slot] = wp.float64(0.0)
-        fresh.tangential_force[new_slot] = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
-        fresh.sliding[new_slot] = 0
-        if old.rolling != 0:
-            fresh.rolling_torque[new_slot] = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
+        fresh.partner[new_slot] = j
+        reset_contact(fresh, new_slot)
 
 
 @wp.func
@@ -217,10 +208,10 @@ def build_neighbor_list(
                             cutoff = ri + wp.float32(radius[j]) + skin
                             if wp.length(q - points[j]) < cutoff:
                                 if found < cap:
-                                    carry_history(old, fresh, i, j, i * cap + found)
+                                    carry_history(old, fresh, i, j, contact_slot(fresh, i, found))
                                 found += 1
     if found > cap:
-        raise_error(errors, NEIGHBOR_OVERFLOW, i, wp.int32(clock[0]), wp.float64(found))
+        raise_error(errors, NEIGHBOR_OVERFLOW, i, clock[0], wp.float64(found))
         found = cap
     fresh.count[i] = found
 
@@ -231,18 +222,10 @@ def copy_contact_rows(
 ):
     """dst row i := src row i; thread 0 clears the rebuild flag and counts the rebuild."""
     i = wp.tid()
-    cap = src.capacity
     n = src.count[i]
     dst.count[i] = n
     for k in range(n):
-        s = i * cap + k
-        dst.partner[s] = src.partner[s]
-        dst.normal_force[s] = src.normal_force[s]
-        dst.overlap[s] = src.overlap[s]
-        dst.tangential_force[s] = src.tangential_force[s]
-        dst.sliding[s] = src.sliding[s]
-        if src.rolling != 0:
-            dst.rolling_torque[s] = src.rolling_torque[s]
+        copy_contact(src, contact_slot(src, i, k), dst, contact_slot(dst, i, k))
     if i == 0:
         rebuild[0] = 0
         rebuilds[0] = rebuilds[0] + wp.int64(1)

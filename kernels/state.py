@@ -1,4 +1,5 @@
-"""Device-side data layout: structure-of-arrays records passed to every kernel.
+"""Device-side data layout: structure-of-arrays records passed to every kernel (contact tables:
+:mod:`warpdem.kernels.contacts`).
 
 All physical quantities are SI and float64 (see docs/model.md, "Precision").
 """
@@ -25,25 +26,6 @@ class Particles:
 
 
 @wp.struct
-class ContactTable:
-    """Contacts with history, ``capacity`` slots per particle, row-major (i * capacity + k).
-
-    For particle pairs a row lists partners j > i (one record per pair); for walls the
-    slot index is the wall id and ``partner`` is unused.
-    """
-
-    capacity: wp.int32
-    count: wp.array(dtype=wp.int32)  # (N,) used slots per row
-    partner: wp.array(dtype=wp.int32)  # (N * capacity,)
-    normal_force: wp.array(dtype=wp.float64)  # previous normal force F_prev [N]
-    overlap: wp.array(dtype=wp.float64)  # previous overlap S_prev [m]; 0 = not in contact
-    tangential_force: wp.array(dtype=wp.vec3d)  # tangential force on the row's particle [N]
-    sliding: wp.array(dtype=wp.int32)  # 1 while sliding
-    rolling: wp.int32  # 1 if rolling_torque holds history (rolling resistance on), else it has length 1
-    rolling_torque: wp.array(dtype=wp.vec3d)  # rolling moment on the row's particle [N m]
-
-
-@wp.struct
 class Box:
     """Container in its own frame: [0, Lx] x [0, Ly] x [0, Lz]."""
 
@@ -53,23 +35,12 @@ class Box:
 
 @wp.struct
 class Walls:
-    """Six planes: 0 floor, 1 lid, 2 x=0, 3 x=Lx, 4 y=0, 5 y=Ly."""
+    """The six planes, indexed by kernels.ids.Wall (floor, lid, x = 0, x = Lx, y = 0, y = Ly)."""
 
     point: wp.array(dtype=wp.vec3d)  # a point on the plane [m]
     normal: wp.array(dtype=wp.vec3d)  # unit normal into the box
     velocity: wp.array(dtype=wp.vec3d)  # plane velocity in the simulation frame [m/s]
     enabled: wp.array(dtype=wp.int32)
-
-
-@wp.func
-def reset_contact(table: ContactTable, slot: wp.int32):
-    """Forget a contact's history (the contact has opened)."""
-    table.normal_force[slot] = wp.float64(0.0)
-    table.overlap[slot] = wp.float64(0.0)
-    table.tangential_force[slot] = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
-    table.sliding[slot] = 0
-    if table.rolling != 0:
-        table.rolling_torque[slot] = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
 
 
 @wp.func

@@ -25,7 +25,8 @@ the host at each sample.
 import warp as wp
 
 from .contact_laws import InteractionParams, stored_energy
-from .state import ContactTable, Particles
+from .contacts import ContactTable, contact_slot
+from .state import Particles
 
 
 @wp.struct
@@ -127,10 +128,9 @@ def open_contact_energy(
     zero = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
     ki = particles.stiffness[i]
     ri = particles.radius[i]
-    cap = contacts.capacity
     n_pairs = wp.int32(0)
     for k in range(contacts.count[i]):
-        slot = i * cap + k
+        slot = contact_slot(contacts, i, k)
         S = contacts.overlap[slot]
         if S > wp.float64(0.0):
             j = contacts.partner[slot]
@@ -143,9 +143,8 @@ def open_contact_energy(
                                ki * kj / (ki + kj), ri * rj / (ri + rj))
             n_pairs += 1
     n_walls = wp.int32(0)
-    wcap = wall_contacts.capacity
-    for w in range(wcap):
-        slot = i * wcap + w
+    for w in range(wall_contacts.capacity):
+        slot = contact_slot(wall_contacts, i, w)
         S = wall_contacts.overlap[slot]
         if S > wp.float64(0.0):
             mr = zero
@@ -163,5 +162,5 @@ def open_contact_energy(
 def count_wall_contacts(wall_contacts: ContactTable, wall: wp.int32, count: wp.array(dtype=wp.int32)):
     """count[0] += number of particles touching wall ``wall`` (zero count[0] first)."""
     i = wp.tid()
-    if wall_contacts.overlap[i * wall_contacts.capacity + wall] > wp.float64(0.0):
+    if wall_contacts.overlap[contact_slot(wall_contacts, i, wall)] > wp.float64(0.0):
         wp.atomic_add(count, 0, 1)

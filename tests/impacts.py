@@ -41,10 +41,10 @@ def wall_impacts(speeds, *, e=0.9, phases=25, seed=0, dt_fraction=None, model="h
     sim.step(steps)
     # small e: the last part of the rebound runs on the soft 1e-3 K_l floor line (up to ~16 t_c)
     for _ in range(12):
-        if not (sim.wall_contacts.overlap.numpy() > 0).any():
+        if not (sim.contacts.walls.overlap.numpy() > 0).any():
             break
         sim.step(steps)
-    assert not (sim.wall_contacts.overlap.numpy() > 0).any(), "some sphere is still on the floor"
+    assert not (sim.contacts.walls.overlap.numpy() > 0).any(), "some sphere is still on the floor"
     return v, sim.state()["velocity"], sim
 
 
@@ -75,6 +75,6 @@ def pair_impacts(speeds, *, ratio=1.0, e=0.9, phases=25, seed=0, dt_fraction=Non
     sim = warpdem.Simulation.from_particles(cfg, positions=pos, diameters=diam, velocities=vel, device=device,
                                             statistics=statistics, species=np.repeat(species, m))
     sim.step(int(np.ceil(3.0 * sim.contact_time / dt)) + 4)
-    assert not (sim.neighbors.table.overlap.numpy() > 0).any(), "some pair is still in contact"
+    assert not (sim.contacts.pairs.overlap.numpy() > 0).any(), "some pair is still in contact"
     masses = sim.particles.mass.numpy()
     return vel, sim.state()["velocity"], masses, sim

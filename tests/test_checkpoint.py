@@ -43,13 +43,13 @@ def test_resume_is_bitwise_identical(tmp_path, rolling):
     a, b = reference.state(), resumed.state()
     for key in a:
         assert np.array_equal(a[key], b[key]), key
-    assert np.array_equal(reference.neighbors.table.tangential_force.numpy(),
-                          resumed.neighbors.table.tangential_force.numpy())
+    assert np.array_equal(reference.contacts.pairs.tangential_force.numpy(),
+                          resumed.contacts.pairs.tangential_force.numpy())
     sa, sb = reference.statistics.sample(), resumed.statistics.sample()
     assert np.array_equal(sa.dissipated_work, sb.dissipated_work)
     if rolling:
-        assert np.array_equal(reference.neighbors.table.rolling_torque.numpy(),
-                              resumed.neighbors.table.rolling_torque.numpy())
+        assert np.array_equal(reference.contacts.pairs.rolling_torque.numpy(),
+                              resumed.contacts.pairs.rolling_torque.numpy())
         assert sa.rolling_work.sum() > 0 and np.array_equal(sa.rolling_work, sb.rolling_work)
 
 

@@ -39,12 +39,11 @@ def test_free_flight_is_exact():
 
 def _open_contacts(sim):
     """Identities of the open contacts: wall slots as -1 - slot, pairs as i * N + j."""
-    walls = np.flatnonzero(sim.wall_contacts.overlap.numpy() > 0)
-    table = sim.neighbors.table
+    walls = np.flatnonzero(sim.contacts.wall_view()["overlap"].ravel() > 0)
+    view = sim.contacts.pair_view()
     pairs = sim.neighbors.pairs()
-    cap, n = table.capacity, sim.n
-    overlap = table.overlap.numpy()[: n * cap].reshape(n, cap)
-    listed = np.arange(cap)[None, :] < table.count.numpy()[:, None]
+    n, overlap = sim.n, view["overlap"]
+    listed = np.arange(overlap.shape[1])[None, :] < view["count"][:, None]
     is_open = overlap[listed] > 0
     return np.concatenate([-1 - walls, pairs[is_open, 0] * n + pairs[is_open, 1]])
 

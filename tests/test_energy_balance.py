@@ -39,8 +39,8 @@ def test_vibration_work_balances_mechanical_energy():
     wall_steps = pair_steps = 0
     for _ in range(steps):
         sim.step(1)
-        wall_steps += int((sim.wall_contacts.overlap.numpy() > 0).any())
-        pair_steps += int((sim.neighbors.table.overlap.numpy() > 0).any())
+        wall_steps += int((sim.contacts.walls.overlap.numpy() > 0).any())
+        pair_steps += int((sim.contacts.pairs.overlap.numpy() > 0).any())
         z = sim.particles.position.numpy()[:, 2]
         f = -m * float(vib.acceleration(sim.time))
         work += float(np.sum(0.5 * (f_old + f) * (z - z_old)))

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import warpdem
+from warpdem.kernels.ids import Wall
 
 from util import D, config
 
@@ -42,7 +43,7 @@ def test_hard_vibration_layer_hits_lid_and_stays_inside():
         s = sim.state()
         z, r = s["position"][:, 2], 0.5 * s["diameter"]
         inside &= bool(np.all(z - r > -0.01 * r) and np.all(z + r < lid + 0.01 * r))
-        lid_hits += int(np.any(sim.wall_contacts.overlap.numpy().reshape(-1, 6)[:, 1] > 0))
+        lid_hits += int(np.any(sim.contacts.wall_view()["overlap"][:, Wall.LID] > 0))
     assert sim.n == n0 == len(s["position"])
     assert lid_hits > 0, "the box must be short enough for the layer to hit the lid"
     assert inside
@@ -59,3 +60,19 @@ def test_cpu_runs_are_bitwise_deterministic():
     sa, sb = a.state(), b.state()
     for key in sa:
         assert np.array_equal(sa[key], sb[key]), key
+
+
+def test_error_report_is_one_real_event_with_a_64_bit_step():
+    """Two particles exceed the speed limit: the report names one of them with its own speed, and a
+    step beyond int32 (2.1e9) is reported as it is."""
+    cfg = config((8 * D,) * 3, guard={"check_interval": 1, "speed_limit": 5.0})
+    sim = warpdem.Simulation.from_particles(
+        cfg, positions=[[2 * D, 2 * D, 4 * D], [6 * D, 6 * D, 4 * D]], diameters=[D, D],
+        velocities=[[6.0, 0, 0], [0, 9.0, 0]], device="cpu")
+    sim.clock.fill_(3_000_000_000)  # as after 3e9 steps
+    with pytest.raises(warpdem.SimulationError) as info:
+        sim.step(1)
+    text = str(info.value)
+    assert "at step 3000000001" in text, text
+    # the CPU runs threads in order: particle 0 raises first, with its own speed (not particle 1's 9 m/s)
+    assert "particle 0" in text and "speed 6 m/s" in text, text

@@ -8,6 +8,7 @@ import warpdem
 from warpdem.kernels import errors as kerr
 from warpdem.kernels.errors import ErrorFlags
 from warpdem.kernels.state import Box
+from warpdem.contacts import Contacts
 from warpdem.neighbors import NeighborList
 
 from util import D, config
@@ -16,8 +17,8 @@ from util import D, config
 def _flags(device):
     f = ErrorFlags()
     f.raised = wp.zeros(kerr.NUM_ERROR_CODES, dtype=wp.int32, device=device)
-    f.particle = wp.full(kerr.NUM_ERROR_CODES, kerr.INT_SENTINEL, dtype=wp.int32, device=device)
-    f.step = wp.full(kerr.NUM_ERROR_CODES, kerr.INT_SENTINEL, dtype=wp.int32, device=device)
+    f.particle = wp.zeros(kerr.NUM_ERROR_CODES, dtype=wp.int32, device=device)
+    f.step = wp.zeros(kerr.NUM_ERROR_CODES, dtype=wp.int64, device=device)
     f.value = wp.zeros(kerr.NUM_ERROR_CODES, dtype=wp.float64, device=device)
     return f
 
@@ -28,7 +29,7 @@ def build_list(x, r, lengths, periodic, skin, device, capacity=200):
     box.periodic = wp.vec3i(int(periodic[0]), int(periodic[1]), 0)
     radius = wp.array(r, dtype=wp.float64, device=device)
     errors = _flags(device)
-    nl = NeighborList(radius, box, skin=skin, capacity=capacity, errors=errors,
+    nl = NeighborList(radius, box, skin=skin, contacts=Contacts(len(r), capacity, device), errors=errors,
                       clock=wp.zeros(1, dtype=wp.int64, device=device), device=device)
     pos = wp.array(x, dtype=wp.vec3d, device=device)
     nl.update(pos)
@@ -92,10 +93,14 @@ def test_capacity_overflow_raises_named_error():
         warpdem.Simulation.from_particles(config((8 * D,) * 3, neighbors={"capacity": 4, "skin": 0.9 * D}),
                                           positions=x, diameters=np.full(len(x), D), device="cpu")
     err = info.value
-    assert err.capacity == 4 and err.needed > 4
-    assert err.particle == 0, "lowest overflowing index: the corner (index 0) has 7 partners j > 0 within 1.9 d"
-    assert err.needed == 13, "fullest half-list row: the centre (index 13) has 13 of its 26 partners at j > 13"
-    assert f"particle {err.particle}" in str(err) and f"neighbors.capacity >= {err.needed}" in str(err)
+    # one real event: the particle named and the count given are that particle's own (its half-list row:
+    # partners j > i within r_i + r_j + skin = 1.9 d), not the lowest index combined with the largest count
+    dist = np.linalg.norm(x[:, None] - x[None, :], axis=2)
+    own = int(np.count_nonzero(dist[err.particle, err.particle + 1:] < 1.9 * D))
+    assert err.capacity == 4 and err.needed == own > 4
+    assert err.particle == 0, "the CPU runs threads in order: the corner (index 0, 7 partners) raises first"
+    assert err.needed == 7
+    assert f"particle {err.particle} has {err.needed} partners" in str(err) and "may need more" in str(err)
 
 
 def _stacked_pair(skin, steps, rolling=0.0):
@@ -112,13 +117,12 @@ def _stacked_pair(skin, steps, rolling=0.0):
     forces, moments = [], []
     for _ in range(steps):
         sim.step(1)
-        t = sim.neighbors.table
-        row = t.count.numpy()[0]
-        partners = t.partner.numpy()[: row]
+        view = sim.contacts.pair_view()
+        partners = view["partner"][0, : view["count"][0]]
         k = int(np.flatnonzero(partners == 1)[0])
-        forces.append(t.tangential_force.numpy()[k].copy())
+        forces.append(view["tangential_force"][0, k])
         if rolling:
-            moments.append(t.rolling_torque.numpy()[k].copy())
+            moments.append(view["rolling_torque"][0, k])
     return sim, np.array(forces), np.array(moments)
 
 

@@ -86,8 +86,8 @@ def test_spinning_pair_conserves_angular_momentum_and_rolling_moment_acts():
         touched = False
         for _ in range(20):
             sim.step(int(sim.contact_time / sim.dt))
-            touched |= bool((sim.neighbors.table.overlap.numpy() > 0).any())
-        assert touched and (sim.neighbors.table.overlap.numpy() == 0).all(), "the pair must collide and separate"
+            touched |= bool((sim.contacts.pairs.overlap.numpy() > 0).any())
+        assert touched and (sim.contacts.pairs.overlap.numpy() == 0).all(), "the pair must collide and separate"
         spin_momentum = inertia[0] * 300.0  # one sphere's spin angular momentum: the scale
         return sim.state()["angular_velocity"], np.abs(angular_momentum() - l0).max(), spin_momentum
 

@@ -1,6 +1,5 @@
 """Collision statistics and energy accounting (issue: statistics; paper Eqs. 15-21)."""
 
-import h5py
 import numpy as np
 import pytest
 
@@ -162,20 +161,19 @@ def test_vibrated_layer_energy_balance_closes_and_series_add_up(case):
           f"W_roll {roll / work:.3f} of it; (W_diss - dE_stored - W_slide) / W_in {(dissipated - slide) / work:.2e}")
 
 
-def test_observables_written_with_units(tmp_path):
+def test_observables_published_with_units():
+    """The series a run publishes as H5MD observables (operations.StatisticsSeries) carry their units."""
+    from warpdem.operations import Never, StatisticsSeries
+
     sim = _pair(0.9)
     rec = StatisticsRecorder(sim.statistics)
     for _ in range(4):
         sim.step(100)
         rec.record()
-    with h5py.File(tmp_path / "obs.h5", "w") as f:
-        rec.write(f.create_group("observables"))
-    with h5py.File(tmp_path / "obs.h5") as f:
-        g = f["observables/dissipated_power"]
-        assert g["value"].attrs["unit"] == "W" and g["time"].attrs["unit"] == "s"
-        assert g["value"].shape == (4,) and np.all(np.diff(g["step"][()]) == 100)
-        assert f["observables/energy_residual/value"].attrs["unit"] == "J"
-        assert f["observables/mean_dissipated_power_species_1/value"].attrs["unit"] == "W"
-        assert f["observables/sliding_power_species_1/value"].attrs["unit"] == "W"
-        assert f["observables/cumulative_sliding_work/value"].attrs["unit"] == "J"
-        assert f["observables/pair_collisions_0_1/value"].attrs["unit"] == "1"
+    published = StatisticsSeries(Never(), rec).for_writer()
+    steps, times, values, unit = published["statistics/dissipated_power"]
+    assert unit == "W" and len(values) == 4 and np.all(np.diff(steps) == 100)
+    assert published["statistics/energy_residual"][3] == "J"
+    assert published["statistics/mean_dissipated_power_species_1"][3] == "W"
+    assert published["statistics/sliding_power_species_1"][3] == "W"
+    assert published["statistics/cumulative_sliding_work"][3] == "J"

@@ -94,7 +94,7 @@ def test_per_particle_and_per_species_work_match_kinetic_energy_lost_by_each():
 
     e0 = energy(sim.state())
     sim.step(int(4 * sim.contact_time / sim.dt))
-    assert not (sim.wall_contacts.overlap.numpy() > 0).any() and not (sim.neighbors.table.overlap.numpy() > 0).any()
+    assert not (sim.contacts.walls.overlap.numpy() > 0).any() and not (sim.contacts.pairs.overlap.numpy() > 0).any()
     assert (sim.state()["velocity"][:n_wall, 2] > 0).all(), "every sphere has bounced"
     lost = e0 - energy(sim.state())
     sample = sim.statistics.sample()

@@ -45,8 +45,8 @@ def run(variant, path, steps=10_000):
             f32(sim.particles.velocity)
             f32(sim.particles.angular_velocity)
         elif variant == "history":
-            for arr in (sim.neighbors.table.normal_force, sim.neighbors.table.tangential_force,
-                        sim.wall_contacts.normal_force, sim.wall_contacts.tangential_force):
+            for arr in (sim.contacts.pairs.normal_force, sim.contacts.pairs.tangential_force,
+                        sim.contacts.walls.normal_force, sim.contacts.walls.tangential_force):
                 f32(arr)
         floor.append(-sim.wall_forces()["floor"][2])
         if k % 250 == 0:

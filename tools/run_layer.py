@@ -43,7 +43,7 @@ def main(argv=None):
         z = state["position"][:, 2]
         com = float(np.sum(mass * z) / mass.sum())
         clearance = float(np.min(z - 0.5 * state["diameter"]))
-        floor = int(np.count_nonzero(sim.wall_contacts.overlap.numpy().reshape(-1, 6)[:, 0] > 0))
+        floor = sim.floor_contacts()
         cycle = sim.time / vib.period
         print(f"{int(cycle):6d} {cycle % 1:9.3f} {float(vib.displacement(sim.time)) * 1e6:8.1f} "
               f"{com * 1e6:8.1f} {clearance * 1e6:12.2f} {floor:14d}", flush=True)

@@ -105,7 +105,7 @@ def measure(case, edge, device, warmup, steps, variant="graph", settle=2.0e-3, c
     setup = time.perf_counter() - t0
     elapsed, rebuilds = _timed(sim, steps)
     contacts = _contacts_per_particle(sim)
-    list_rows = sim.neighbors.table.count.numpy()  # partners per half-list row (capacity is per row)
+    list_rows = sim.contacts.pairs.count.numpy()  # partners per half-list row (capacity is per row)
     after = _device_bytes(sim.device)
     measured = (after - before) / sim.n if before is not None else None
     pieces = []
@@ -138,7 +138,7 @@ def measure(case, edge, device, warmup, steps, variant="graph", settle=2.0e-3, c
         "bytes_per_particle": sim.memory_bytes() / sim.n,
         "measured_device_bytes_per_particle": measured,
         "setup_and_warmup_s": setup,
-        "graph": sim._use_graph,
+        "graph": sim.uses_graph,
         "settle_s": settle,
     }
     if pieces:

@@ -47,11 +47,7 @@ def _arrays(sim):
         "force": p.force, "torque": p.torque, "clock": sim.clock,
         "nl_reference": nl.reference, "nl_rebuild_flag": nl.rebuild_flag, "nl_rebuilds": nl.rebuilds,
     }
-    for prefix, table in (("pair", nl.table), ("wall", sim.wall_contacts)):
-        for field in ("count", "partner", "normal_force", "overlap", "tangential_force", "sliding"):
-            out[f"{prefix}_{field}"] = getattr(table, field)
-        if table.rolling:
-            out[f"{prefix}_rolling_torque"] = table.rolling_torque
+    out.update(sim.contacts.arrays())  # pair_* and wall_* (warpdem.contacts.CONTACT_FIELDS)
     if sim.statistics is not None:
         s = sim.statistics.record
         for field in INTERVAL_FIELDS:
@@ -127,7 +123,7 @@ def load_checkpoint(sim, path) -> dict:
     except _DAMAGED as exc:
         raise CheckpointError(f"cannot read checkpoint {path} (damaged or truncated: {type(exc).__name__}); "
                               f"it cannot be resumed, start the run again") from None
-    sim._step = int(meta["step"])
+    sim.resume_at(meta["step"])
     if sim.statistics is not None and meta.get("statistics"):
         sim.statistics.load_state_dict(meta["statistics"])
     return meta

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-WALL_NAMES = ("floor", "lid", "x_low", "x_high", "y_low", "y_high")
+from .kernels.ids import WALL_NAMES, Wall  # noqa: F401  (slot order of the wall contacts, one enum)
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-NORMAL_MODELS = {"hysteretic": 0, "spring_dashpot": 1}
+from .kernels.ids import NORMAL_MODELS  # noqa: F401  (config name -> kernel value: one enum)
 
 
 @dataclass(frozen=True)

@@ -1,12 +1,13 @@
-"""Verlet neighbour list with contact history (launcher for ``warpdem.kernels.neighbors``).
+"""Verlet neighbour list over the contact tables (launcher for ``warpdem.kernels.neighbors``).
 
 Broadphase: a binned cell list with preallocated buckets (``kernels/neighbors.py``); every
 rebuild is kernels only, so it can run inside a CUDA graph's conditional node.
 
-A half list: row i holds the partners j > i within r_i + r_j + skin at the last build,
-each slot carrying that pair's contact history. Rebuilds are decided on the device
-(some particle moved more than skin/2 relative to the mean displacement) and run under
-``wp.capture_if``, so a captured step replays without host synchronisation.
+A half list: row i holds the partners j > i within r_i + r_j + skin at the last build, in the
+pair table of :mod:`warpdem.contacts`, each slot carrying that pair's contact history.
+Rebuilds are decided on the device (some particle moved more than skin/2 relative to the mean
+displacement) and run under ``wp.capture_if``, so a captured step replays without host
+synchronisation.
 """
 
 from __future__ import annotations
@@ -19,7 +20,6 @@ import warp as wp
 from .kernels import neighbors as kn
 from .kernels.neighbors import CellGrid
 from .kernels.state import Box as BoxStruct
-from .kernels.state import ContactTable
 
 #: Threads of the first stage of the displacement sum.
 _PARTIAL_SUMS = 1024
@@ -41,25 +41,6 @@ def estimate_capacity(diameters, skin: float) -> int:
     return max(8, int(math.ceil(_PACKING_BOUND * shell / r_min**3)))
 
 
-def allocate_contact_table(n: int, capacity: int, device, rolling: bool = False) -> ContactTable:
-    """Zeroed contact table with ``capacity`` slots for each of ``n`` rows.
-
-    ``rolling``: also hold a rolling-moment history per slot (rolling resistance on).
-    """
-    table = ContactTable()
-    table.capacity = capacity
-    size = max(n * capacity, 1)
-    table.count = wp.zeros(n, dtype=wp.int32, device=device)
-    table.partner = wp.zeros(size, dtype=wp.int32, device=device)
-    table.normal_force = wp.zeros(size, dtype=wp.float64, device=device)
-    table.overlap = wp.zeros(size, dtype=wp.float64, device=device)
-    table.tangential_force = wp.zeros(size, dtype=wp.vec3d, device=device)
-    table.sliding = wp.zeros(size, dtype=wp.int32, device=device)
-    table.rolling = 1 if rolling else 0
-    table.rolling_torque = wp.zeros(size if rolling else 1, dtype=wp.vec3d, device=device)
-    return table
-
-
 def estimate_bucket_capacity(diameters, skin: float) -> int:
     """Particles one cell (edge 2 r_max + skin) can hold: densest packing of the smallest spheres, x 1.5."""
     r_min = 0.5 * float(np.min(diameters))
@@ -76,32 +57,30 @@ def bucket_dims(lengths, width: float, n: int) -> tuple[int, int, int]:
     return max(dx, 3), max(dy, 3), dz
 
 
-def contact_table_bytes(n: int, capacity: int, rolling: bool = False) -> int:
-    """Device bytes of one contact table (partner, F_n, S, F_t, sliding; M_r when ``rolling``)."""
-    return n * 4 + n * capacity * (4 + 8 + 8 + 24 + 4 + (24 if rolling else 0))
-
-
 class NeighborList:
-    """Half Verlet list on a binned cell list; owns the particle-pair contact table.
+    """Half Verlet list on a binned cell list; it indexes the pair table of a :class:`~warpdem.contacts.Contacts`.
+
+    A rebuild writes the new rows into ``contacts.scratch`` (carrying the history of pairs that
+    stay listed) and copies them back into ``contacts.pairs``.
 
     Args:
         radius: particle radii [m], device array of shape (N,).
         box: device box record (lengths [m], periodic flags).
         skin: list skin [m].
-        capacity: partner slots per particle.
+        contacts: the contact tables whose pair rows this list fills.
         errors: device error flags (overflow is reported there).
         clock: device step counter, shape (1,).
-        rolling: keep a rolling-moment history per pair (rolling resistance on).
     """
 
-    def __init__(self, radius: wp.array, box: BoxStruct, *, skin: float, capacity: int, errors, clock, device,
-                 bucket_capacity: int | None = None, rolling: bool = False):
+    def __init__(self, radius: wp.array, box: BoxStruct, *, skin: float, contacts, errors, clock, device,
+                 bucket_capacity: int | None = None):
         self.device = device
         self.n = radius.shape[0]
         self.radius = radius
         self.box = box
         self.skin = float(skin)
-        self.capacity = int(capacity)
+        self.contacts = contacts
+        self.capacity = contacts.capacity
         self.max_radius = float(np.max(radius.numpy())) if self.n else 0.0
         self.cell_width = 2.0 * self.max_radius + self.skin
         self.errors = errors
@@ -124,17 +103,10 @@ class NeighborList:
         self.displacement_sum = wp.zeros(1, dtype=wp.vec3d, device=device)
         self.rebuild_flag = wp.ones(1, dtype=wp.int32, device=device)
         self.rebuilds = wp.zeros(1, dtype=wp.int64, device=device)
-        self.rolling = bool(rolling)
-        self.table = allocate_contact_table(self.n, self.capacity, device, self.rolling)
-        self._scratch = allocate_contact_table(self.n, self.capacity, device, self.rolling)
 
     def grid_bytes(self) -> int:
         """Device bytes of the bucket table."""
         return self.buckets * 4 * (1 + self.grid.bucket_capacity)
-
-    def required_box_width(self) -> float:
-        """Smallest periodic box edge [m] for which every pair is found exactly once."""
-        return 2.0 * self.cell_width
 
     def update(self, position: wp.array):
         """Flag a rebuild if needed (on the device) and run it conditionally."""
@@ -165,17 +137,18 @@ class NeighborList:
             self.n,
             inputs=[
                 self.grid, self.points, self.radius, self.max_radius, self.skin, self.box,
-                self.table, self._scratch, self.clock, self.errors,
+                self.contacts.pairs, self.contacts.scratch, self.clock, self.errors,
             ],
             device=self.device,
         )
-        wp.launch(kn.copy_contact_rows, self.n, inputs=[self._scratch, self.table, self.rebuild_flag, self.rebuilds],
+        wp.launch(kn.copy_contact_rows, self.n,
+                  inputs=[self.contacts.scratch, self.contacts.pairs, self.rebuild_flag, self.rebuilds],
                   device=self.device)
 
     def pairs(self) -> np.ndarray:
         """All listed pairs (i, j), i < j, as an int array of shape (M, 2) (host copy)."""
-        count = self.table.count.numpy()
-        partner = self.table.partner.numpy()[: self.n * self.capacity].reshape(self.n, self.capacity)
+        view = self.contacts.pair_view()
+        count, partner = view["count"], view["partner"]
         listed = np.arange(self.capacity)[None, :] < count[:, None]
         rows = np.nonzero(listed)[0]
         return np.stack([rows, partner[listed].astype(np.int64)], axis=1)

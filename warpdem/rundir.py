@@ -5,7 +5,8 @@
   is refused at once. The OS releases the lock when the process dies, even by SIGKILL, so a
   killed run never leaves a stale lock behind.
 - :func:`clear_unfinished` removes what a run killed before its first checkpoint left (it
-  cannot be resumed), so that the same ``warpdem run`` command simply starts again.
+  cannot be resumed), so that the same ``warpdem run`` command simply starts again; a folder
+  whose files no warpdem run wrote is refused, never cleared.
 - :func:`config_text` is ``config.yaml``: the resolved config that is running, headed by the
   history of the run (started, each resume with its ``--set`` overrides) as YAML comments.
 """
@@ -23,7 +24,7 @@ from .errors import WarpdemError
 
 
 class RunFolderBusyError(WarpdemError):
-    """Another process is writing into this run folder."""
+    """Another process is writing into this run folder, or it holds files that no warpdem run wrote."""
 
 
 class FolderLock:
@@ -31,9 +32,10 @@ class FolderLock:
 
     def __init__(self, folder):
         self.path = Path(folder) / ".lock"
+        self.created = not self.path.exists()  # release(discard=True) then removes the file again
         self._fh = open(self.path, "a+")
         try:
-            _lock(self._fh)
+            try_lock(self._fh)
         except OSError:
             self._fh.close()
             self._fh = None
@@ -45,9 +47,12 @@ class FolderLock:
         self._fh.write(f"pid {os.getpid()}\n")
         self._fh.flush()
 
-    def release(self):
+    def release(self, discard: bool = False):
+        """Free the lock; ``discard``: also remove the lock file if this lock created it."""
         if self._fh is not None:
-            _unlock(self._fh)
+            if discard and self.created:
+                self.path.unlink(missing_ok=True)
+            unlock(self._fh)
             self._fh.close()
             self._fh = None
 
@@ -59,20 +64,20 @@ class FolderLock:
 try:
     import fcntl
 
-    def _lock(fh):
+    def try_lock(fh):
         fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
 
-    def _unlock(fh):
+    def unlock(fh):
         fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
 
 except ImportError:  # pragma: no cover - Windows
     import msvcrt
 
-    def _lock(fh):
+    def try_lock(fh):
         fh.seek(0)
         msvcrt.locking(fh.fileno(), msvcrt.LK_NBLCK, 1)
 
-    def _unlock(fh):
+    def unlock(fh):
         fh.seek(0)
         msvcrt.locking(fh.fileno(), msvcrt.LK_UNLCK, 1)
 
@@ -82,20 +87,37 @@ RUN_OUTPUTS = ("config.yaml", "log.txt", "trajectory.h5", "trajectory.h5md", "tr
                "checkpoint.npz.tmp", "frames")
 
 
+def is_warpdem_run(folder) -> bool:
+    """Whether ``folder`` holds a warpdem run (its config.yaml carries warpdem's header)."""
+    config = Path(folder) / "config.yaml"
+    try:
+        with open(config, "rb") as fh:
+            return fh.read(len(CONFIG_HEADER.encode())).decode("utf-8", "replace") == CONFIG_HEADER
+    except OSError:
+        return False
+
+
 def clear_unfinished(folder) -> list[str]:
-    """Remove the outputs of a run that never reached a checkpoint; returns the names removed."""
+    """Remove the outputs of a warpdem run that never reached a checkpoint; returns the names removed.
+
+    Only a folder that holds a warpdem run (:func:`is_warpdem_run`) is cleared; a folder with other
+    files of those names (a user's own config.yaml, log.txt, frames/) is refused, never cleared.
+    """
     folder = Path(folder)
-    removed = []
-    for name in RUN_OUTPUTS:
+    present = [name for name in RUN_OUTPUTS if (folder / name).exists()]
+    if not present:
+        return []
+    if not is_warpdem_run(folder):
+        raise RunFolderBusyError(
+            f"{folder} holds {', '.join(present)} that no warpdem run wrote; choose an empty or new --out "
+            f"(warpdem does not overwrite other files)")
+    for name in present:
         path = folder / name
         if path.is_dir():
             shutil.rmtree(path)
-        elif path.exists():
-            path.unlink()
         else:
-            continue
-        removed.append(name)
-    return removed
+            path.unlink()
+    return present
 
 
 HISTORY_PREFIX = "# history: "
@@ -106,14 +128,18 @@ def history_of(text: str) -> list[str]:
     return [line[len(HISTORY_PREFIX):] for line in text.splitlines() if line.startswith(HISTORY_PREFIX)]
 
 
-def history_entry(what: str, step: int, overrides=()) -> str:
+def history_entry(what: str, step: int, overrides=(), device: str | None = None) -> str:
     stamp = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     sets = "".join(f" --set {o}" for o in overrides)
-    return f"{stamp} {what} at step {step}{sets}"
+    on = f" on {device}" if device else ""
+    return f"{stamp} {what} at step {step}{on}{sets}"
+
+
+CONFIG_HEADER = "# warpdem run configuration: the resolved config that is running now\n"
 
 
 def config_text(mapping: dict, history: list[str]) -> str:
     """config.yaml: the resolved config (loadable as it is) headed by the run's history."""
-    head = "# warpdem run configuration: the resolved config that is running now\n"
+    head = CONFIG_HEADER
     head += "".join(f"{HISTORY_PREFIX}{line}\n" for line in history)
     return head + yaml.safe_dump(mapping, sort_keys=False)

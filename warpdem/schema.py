@@ -15,6 +15,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .kernels.ids import NORMAL_MODELS
+
 
 @dataclass(frozen=True)
 class Key:
@@ -95,7 +97,7 @@ KEYS: tuple[Key, ...] = (
       for owner in ("particle", "wall") for name, kind, unit, lo, hi, open_lo, doc in _MATERIAL),
     *(Key(f"interactions.{owner}.{name}", kind, unit, lo, hi, open_minimum=open_lo, doc=doc)
       for owner in ("particle_particle", "particle_wall") for name, kind, unit, lo, hi, open_lo, doc in _INTERACTION),
-    *(Key(f"interactions.{owner}.model", "choice", choices=("hysteretic", "spring_dashpot"),
+    *(Key(f"interactions.{owner}.model", "choice", choices=tuple(NORMAL_MODELS),
           doc="normal contact law (docs/model.md)") for owner in ("particle_particle", "particle_wall")),
     Key("particles.layers", "layers", doc="one of `layers` / `file`: list, bottom to top, of "
         "`{diameter [m], count (lattice layers), species}`"),

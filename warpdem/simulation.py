@@ -24,9 +24,9 @@ import warp as wp
 
 from . import kernels as _kernels  # noqa: F401  (documents that kernels ship with the package)
 from .config import SimulationConfig
-from .container import WALL_NAMES
+from .container import WALL_NAMES, Wall
 from .budget import state_bytes
-from .limits import check_table_size
+from .limits import check_periodic_width, check_table_size
 from .errors import ContactCapacityError, ParticleInputError, SimulationError
 from .kernels import errors as kerr
 from .kernels import forces as kf
@@ -45,7 +45,8 @@ from .materials import (
     sphere_mass,
     wall_loading_stiffness,
 )
-from .neighbors import NeighborList, allocate_contact_table, estimate_capacity
+from .contacts import Contacts
+from .neighbors import NeighborList, estimate_capacity
 from .stats import Statistics, disabled_stats
 from .validation import validate_particles
 
@@ -218,41 +219,32 @@ class Simulation:
         self.clock = wp.zeros(1, dtype=wp.int64, device=dev)
         errors = ErrorFlags()
         errors.raised = wp.zeros(kerr.NUM_ERROR_CODES, dtype=wp.int32, device=dev)
-        errors.particle = wp.full(kerr.NUM_ERROR_CODES, kerr.INT_SENTINEL, dtype=wp.int32, device=dev)
-        errors.step = wp.full(kerr.NUM_ERROR_CODES, kerr.INT_SENTINEL, dtype=wp.int32, device=dev)
+        errors.particle = wp.zeros(kerr.NUM_ERROR_CODES, dtype=wp.int32, device=dev)
+        errors.step = wp.zeros(kerr.NUM_ERROR_CODES, dtype=wp.int64, device=dev)
         errors.value = wp.zeros(kerr.NUM_ERROR_CODES, dtype=wp.float64, device=dev)
         self._errors = errors
 
+        self.contacts = Contacts(n, capacity, dev, pair_rolling=cfg.particle_particle.has_rolling_resistance,
+                                 wall_rolling=cfg.particle_wall.has_rolling_resistance)
         self.neighbors = NeighborList(
-            p.radius, box, skin=self.skin, capacity=capacity, errors=errors, clock=self.clock, device=dev,
-            bucket_capacity=cfg.neighbors.bucket_capacity, rolling=cfg.particle_particle.has_rolling_resistance,
+            p.radius, box, skin=self.skin, contacts=self.contacts, errors=errors, clock=self.clock, device=dev,
+            bucket_capacity=cfg.neighbors.bucket_capacity,
         )
-        for axis in range(2):
-            if cfg.box.periodic[axis] and cfg.box.lengths[axis] < self.neighbors.required_box_width():
-                raise ParticleInputError(
-                    f"periodic box edge {'xy'[axis]} = {cfg.box.lengths[axis]:.6g} m is narrower than "
-                    f"2 (2 r_max + skin) = {self.neighbors.required_box_width():.6g} m"
-                )
-        self.wall_contacts = allocate_contact_table(n, len(WALL_NAMES), dev, cfg.particle_wall.has_rolling_resistance)
-        self._compute_forces(tangential_dt=0.0, stats=disabled_stats(dev))
+        check_periodic_width(cfg, float(np.max(diameters)), self.skin)
+        self._compute_forces(history_dt=0.0, stats=disabled_stats(dev))
         self._check_errors()
 
     # ------------------------------------------------------------ the step
-    def _compute_forces(self, tangential_dt, drive=None, damping_rate=0.0, stats=None):
-        p = self.particles
-        self.neighbors.update(p.position)
-        wp.launch(
-            kf.body_and_wall_forces,
-            self.n,
-            inputs=[
-                p, self._walls, self.wall_contacts, self._pw, drive or self._drive, self._gravity,
-                damping_rate, self.dt, tangential_dt, self.clock, self.config.guard.penetration_limit, self._errors,
-                stats,
-            ],
-            device=self.device,
+    def _compute_forces(self, history_dt, drive=None, damping_rate=0.0, stats=None):
+        """Neighbour-list update, then every force of t = clock dt; the history advances by ``history_dt``."""
+        self.neighbors.update(self.particles.position)
+        kf.compute(
+            particles=self.particles, walls=self._walls, box=self._box, pair_table=self.contacts.pairs,
+            wall_table=self.contacts.walls, pair_params=self._pp, wall_params=self._pw,
+            drive=drive or self._drive, gravity=self._gravity, damping_rate=damping_rate, dt=self.dt,
+            history_dt=history_dt, clock=self.clock, penetration_limit=self.config.guard.penetration_limit,
+            errors=self._errors, stats=stats, device=self.device,
         )
-        wp.launch(kf.pair_forces, self.n,
-                  inputs=[p, self._box, self.neighbors.table, self._pp, tangential_dt, stats], device=self.device)
 
     def _launch_step(self, drive, damping_rate, stats):
         p = self.particles
@@ -356,15 +348,16 @@ class Simulation:
         particle = self._errors.particle.numpy()
         step = self._errors.step.numpy()
         value = self._errors.value.numpy()
-        code = int(np.flatnonzero(raised)[0])
+        codes = np.flatnonzero(raised)
+        code = int(codes[np.argmin(step[codes])])  # the first event (each code keeps its own first one)
         i, s, v = int(particle[code]), int(step[code]), float(value[code])
         where = f"at step {s} (t = {s * self.dt:.6g} s), particle {i}"
         if code == kerr.NEIGHBOR_OVERFLOW:
             capacity = self.neighbors.capacity
             raise ContactCapacityError(
-                f"{_ERROR_TEXT[code]} at step {s} (t = {s * self.dt:.6g} s): particle {i} (the lowest overflowing "
-                f"index) has more partners within the cutoff than the {capacity} slots of the contact table, "
-                f"and the fullest row needs {int(v)}; set neighbors.capacity >= {int(v)} (or reduce the skin)",
+                f"{_ERROR_TEXT[code]} at step {s} (t = {s * self.dt:.6g} s): particle {i} has {int(v)} partners "
+                f"within the cutoff, more than the {capacity} slots of the contact table (other rows may need "
+                f"more); raise neighbors.capacity above {int(v)}, leave it automatic, or reduce the skin",
                 particle=i, needed=int(v), capacity=capacity,
             )
         if code == kerr.CELL_OVERFLOW:
@@ -390,6 +383,15 @@ class Simulation:
     def steps(self) -> int:
         """Completed steps since the vibration started."""
         return self._step
+
+    def resume_at(self, step: int):
+        """Set the step counter after the device state (the clock included) was restored (checkpoints)."""
+        self._step = int(step)
+
+    @property
+    def uses_graph(self) -> bool:
+        """Whether steps replay a captured CUDA graph (False on the CPU or after a capture failure)."""
+        return self._use_graph
 
     @property
     def time(self) -> float:
@@ -428,8 +430,8 @@ class Simulation:
 
     def wall_forces(self) -> dict[str, np.ndarray]:
         """Contact force [N] exerted by the particles on each wall, shape (3,) per wall name."""
-        fn = self.wall_contacts.normal_force.numpy().reshape(self.n, len(WALL_NAMES))
-        ft = self.wall_contacts.tangential_force.numpy().reshape(self.n, len(WALL_NAMES), 3)
+        view = self.contacts.wall_view()
+        fn, ft = view["normal_force"], view["tangential_force"]
         on_particles = fn[:, :, None] * self._wall_normals[None, :, :] + ft
         total = -on_particles.sum(axis=0)
         return {name: total[k] for k, name in enumerate(WALL_NAMES)}
@@ -457,7 +459,7 @@ class Simulation:
                                   wp.zeros(self.n, dtype=wp.int32, device=self.device))
         energy, pairs, walls = self._open_buffers
         wp.launch(kstats.open_contact_energy, self.n,
-                  inputs=[self.particles, self.neighbors.table, self.wall_contacts, self._pp, self._pw,
+                  inputs=[self.particles, self.contacts.pairs, self.contacts.walls, self._pp, self._pw,
                           energy, pairs, walls], device=self.device)
         return energy.numpy(), pairs.numpy(), walls.numpy()
 
@@ -466,8 +468,8 @@ class Simulation:
         if self._floor_count is None:
             self._floor_count = wp.zeros(1, dtype=wp.int32, device=self.device)
         self._floor_count.zero_()
-        wp.launch(kstats.count_wall_contacts, self.n, inputs=[self.wall_contacts, 0, self._floor_count],
-                  device=self.device)
+        wp.launch(kstats.count_wall_contacts, self.n, device=self.device,
+                  inputs=[self.contacts.walls, int(Wall.FLOOR), self._floor_count])
         return int(self._floor_count.numpy()[0])
 
     def stored_elastic_energy(self) -> float:

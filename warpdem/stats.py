@@ -271,7 +271,8 @@ class StatisticsRecorder:
 
     Usage: ``rec = StatisticsRecorder(sim.statistics)``; every output interval call
     ``rec.record()``; then ``rec.series`` (dict of numpy arrays, units in :data:`UNITS`),
-    ``rec.cycle_peaks(period)`` and ``rec.write(h5_group)``.
+    ``rec.cycle_peaks(period)``; runs publish the series as H5MD observables
+    (``operations.StatisticsSeries``).
     """
 
     def __init__(self, statistics: Statistics, rows: list[dict] | None = None):
@@ -347,18 +348,3 @@ class StatisticsRecorder:
             out[f"peak_{q}"] = np.array(peaks)
             out[f"peak_{q}_phase"] = np.array(phases)
         return out
-
-    def write(self, group):
-        """Write each series as H5MD observables: ``group/<name>/{step,time,value}`` with a unit attribute."""
-        series = self.series
-        for name, values in series.items():
-            if name in ("step", "time"):
-                continue
-            g = group.require_group(name)
-            for key, data in (("step", series["step"]), ("time", series["time"]), ("value", values)):
-                if key in g:
-                    del g[key]
-                g.create_dataset(key, data=data)
-            g["time"].attrs["unit"] = "s"
-            unit = unit_of(name)
-            g["value"].attrs["unit"] = unit

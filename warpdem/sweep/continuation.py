@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-INITIAL_STATE = "initial_state.npz"
+from .records import FINAL_STATE, INITIAL_STATE
 #: Overlaps left after separation, as a fraction of the radius (wall) or of r_i + r_j (pairs).
 TARGET = 2.5e-7
 
@@ -85,7 +85,6 @@ def _target(config, diameters) -> float:
 def prepare(previous_folder, folder, mapping) -> tuple[str, float]:
     """Write ``folder/initial_state.npz`` from the previous point's final state; (path, largest move [m])."""
     from ..config import SimulationConfig
-    from .worker import FINAL_STATE
 
     folder = Path(folder)
     target = folder / INITIAL_STATE

@@ -141,7 +141,7 @@ def temporal_majority(temporal: dict) -> str:
 # ---------------------------------------------------------------- tables
 def collect(sweep_dir, sweep) -> list[dict]:
     """One row per point of ``sweep`` from the points' point.json (failed and missing included)."""
-    from .worker import read_record
+    from .records import read_record
 
     rows = []
     for p in sweep.points:

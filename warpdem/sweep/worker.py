@@ -29,57 +29,13 @@ from pathlib import Path
 
 import numpy as np
 
-RECORD = "point.json"
-FINAL_STATE = "final_state.npz"
-LOCK = "point.lock"
+from .records import FINAL_STATE, LOCK, RECORD, PointLock, read_record, write_record  # noqa: F401
 #: Errors that a retry cannot change: the point is recorded failed at once.
 _DETERMINISTIC = ("ConfigError", "ParticleInputError")
 
 
 def _now():
     return datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
-
-
-def read_record(folder) -> dict | None:
-    """The point.json of a point folder, or None (missing or unreadable)."""
-    try:
-        return json.loads((Path(folder) / RECORD).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-
-
-def write_record(folder, record: dict):
-    """Write point.json atomically (temporary file, then rename)."""
-    from .. import jsonio
-
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    tmp = folder / (RECORD + ".tmp")
-    tmp.write_text(jsonio.dumps(record, indent=2), encoding="utf-8")
-    os.replace(tmp, folder / RECORD)
-
-
-class PointLock:
-    """Exclusive OS lock on ``folder/point.lock`` (flock: the OS frees it when the process dies)."""
-
-    def __init__(self, folder):
-        from ..rundir import _lock
-
-        self._fh = open(Path(folder) / LOCK, "a+")
-        try:
-            _lock(self._fh)
-        except OSError:
-            self._fh.close()
-            self._fh = None
-            raise BlockingIOError(f"{folder} is being run by another process") from None
-
-    def release(self):
-        from ..rundir import _unlock
-
-        if self._fh is not None:
-            _unlock(self._fh)
-            self._fh.close()
-            self._fh = None
 
 
 def provenance(device=None, config=None, point_key=None, seed=None) -> dict:
@@ -218,7 +174,8 @@ def _continue(task, folder, mapping, previous, done):
 
     A resumed point keeps the initial_state.npz it started from (its physics hash names it).
     """
-    from .continuation import INITIAL_STATE, prepare
+    from .continuation import prepare
+    from .records import INITIAL_STATE
 
     path = folder / INITIAL_STATE
     if done is None:

@@ -1,0 +1,113 @@
+"""Contacts: the pair and wall history tables of a simulation, in one place.
+
+The neighbour list only indexes the pair table (which partners a row lists); the history itself
+(F_n, S, F_t, sliding flag, rolling moment) lives here, with the wall table beside it. One field
+descriptor, :data:`CONTACT_FIELDS`, drives allocation, byte counts, checkpoint arrays and host
+views; the device-side layout (the slot address) is ``warpdem.kernels.contacts.contact_slot``.
+Changing the layout or the precision of the history touches these two files only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import warp as wp
+
+from .kernels.contacts import ContactTable
+from .kernels.ids import WALL_NAMES
+
+
+@dataclass(frozen=True)
+class ContactField:
+    """One per-slot array of a contact table: name, Warp dtype, bytes per slot, rolling-only."""
+
+    name: str
+    dtype: object
+    nbytes: int
+    rolling_only: bool = False
+
+
+CONTACT_FIELDS = (
+    ContactField("partner", wp.int32, 4),
+    ContactField("normal_force", wp.float64, 8),
+    ContactField("overlap", wp.float64, 8),
+    ContactField("tangential_force", wp.vec3d, 24),
+    ContactField("sliding", wp.int32, 4),
+    ContactField("rolling_torque", wp.vec3d, 24, rolling_only=True),
+)
+
+
+def allocate_table(rows: int, capacity: int, device, rolling: bool = False) -> ContactTable:
+    """A zeroed table of ``capacity`` slots for each of ``rows`` rows (``rolling``: moment history too)."""
+    table = ContactTable()
+    table.capacity = int(capacity)
+    table.rows = int(rows)
+    table.rolling = 1 if rolling else 0
+    table.count = wp.zeros(rows, dtype=wp.int32, device=device)
+    slots = max(rows * capacity, 1)
+    for f in CONTACT_FIELDS:
+        size = slots if (rolling or not f.rolling_only) else 1
+        setattr(table, f.name, wp.zeros(size, dtype=f.dtype, device=device))
+    return table
+
+
+def table_bytes(rows: int, capacity: int, rolling: bool = False) -> int:
+    """Device bytes of one table (row counts and every per-slot field)."""
+    per_slot = sum(f.nbytes for f in CONTACT_FIELDS if rolling or not f.rolling_only)
+    return rows * 4 + rows * capacity * per_slot
+
+
+def table_arrays(table: ContactTable, prefix: str) -> dict:
+    """name -> device array of every array the table holds (checkpoint names ``<prefix>_<field>``)."""
+    out = {f"{prefix}_count": table.count}
+    for f in CONTACT_FIELDS:
+        if table.rolling or not f.rolling_only:
+            out[f"{prefix}_{f.name}"] = getattr(table, f.name)
+    return out
+
+
+def slot_index(rows: int, capacity: int) -> np.ndarray:
+    """Host twin of ``kernels.contacts.contact_slot``: flat slot of (row, k), shape (rows, capacity)."""
+    return np.arange(rows)[:, None] * capacity + np.arange(capacity)[None, :]
+
+
+def host_view(table: ContactTable) -> dict[str, np.ndarray]:
+    """Numpy copies of a table, per row and slot: ``count`` (N,), every field (N, capacity[, 3])."""
+    index = slot_index(table.rows, table.capacity)
+    view = {"count": table.count.numpy().copy()}
+    for f in CONTACT_FIELDS:
+        if table.rolling or not f.rolling_only:
+            view[f.name] = getattr(table, f.name).numpy()[index]
+    return view
+
+
+class Contacts:
+    """The pair table (with a scratch twin for rebuilds) and the wall table of N particles.
+
+    Args:
+        n: particles; capacity: pair slots per particle (partners j > i);
+        pair_rolling / wall_rolling: hold rolling-moment history (rolling resistance on).
+    """
+
+    def __init__(self, n: int, capacity: int, device, *, pair_rolling: bool = False, wall_rolling: bool = False):
+        self.n, self.capacity = int(n), int(capacity)
+        self.pairs = allocate_table(n, capacity, device, pair_rolling)
+        self.scratch = allocate_table(n, capacity, device, pair_rolling)  # the rebuild writes here first
+        self.walls = allocate_table(n, len(WALL_NAMES), device, wall_rolling)
+
+    def arrays(self) -> dict:
+        """Every array a checkpoint must hold (names ``pair_*`` and ``wall_*``)."""
+        return {**table_arrays(self.pairs, "pair"), **table_arrays(self.walls, "wall")}
+
+    def nbytes(self) -> int:
+        """Device bytes of the three tables."""
+        return (2 * table_bytes(self.n, self.capacity, bool(self.pairs.rolling))
+                + table_bytes(self.n, len(WALL_NAMES), bool(self.walls.rolling)))
+
+    def pair_view(self) -> dict[str, np.ndarray]:
+        return host_view(self.pairs)
+
+    def wall_view(self) -> dict[str, np.ndarray]:
+        """Wall history per particle and wall (columns in WALL_NAMES order)."""
+        return host_view(self.walls)
