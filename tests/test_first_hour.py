@@ -12,7 +12,7 @@ import yaml
 from warpdem import ConfigError
 from warpdem.cli import main
 from warpdem.config import load_config, load_mapping, schema_markdown
-from warpdem.rundir import FolderLock, history_of
+from warpdem.rundir import CONFIG_HEADER, FolderLock, history_of
 
 ROOT = Path(__file__).resolve().parents[1]
 QUICK = ROOT / "configs" / "quickstart.yaml"
@@ -105,6 +105,12 @@ BAD_CONFIGS = {
     "duplicate": "gravity: 9.81\ngravity: 1.0\n",
     "tiny_spheres": "container: {size: [10.0, 10.0, 0.12]}\nparticles: {layers: [{diameter: 1.0e-6, count: 1}]}\n",
     "not_a_mapping": "- 1\n- 2\n",
+    "observables_below_frames": "output: {observables_per_cycle: 1, snapshots_per_cycle: 8}\n",
+    "dt_1e-300": "time: {dt: 1.0e-300, cycles: 3}\n",
+    "dt_longer_than_run": "time: {dt: 1.0, cycles: 3}\n",
+    "jitter_above_delta": "particles: {layers: [{diameter: 1.6e-4, count: 7}], delta: 0.005, jitter: 0.25}\n",
+    "box_narrower_than_sphere": "container: {size: [1.0e-4, 1.0e-4, 1.0e-3]}\n",
+    "layers_above_box": "container: {size: [1.6e-3, 1.6e-3, 2.0e-4]}\n",
 }
 
 
@@ -154,7 +160,7 @@ def test_missing_run_length_is_caught_by_check_and_run_writes_nothing(tmp_path, 
     out.mkdir()
     assert main(["run", str(cfg), "--out", str(out)]) == 2
     one_line_error(capsys)
-    assert [p.name for p in out.iterdir()] == [".lock"], "only the lock may be written before a run starts"
+    assert list(out.iterdir()) == [], "a run that does not start leaves nothing (not even its lock)"
 
 
 def test_gpu_config_without_gpu_suggests_cpu_with_an_estimate(tmp_path, capsys):
@@ -216,13 +222,11 @@ def test_quiet_run_prints_no_info_lines(tmp_path, capfd):
 
 
 def test_progress_off_a_terminal_starts_at_once_and_comes_every_few_percent(tmp_path, caplog):
-    cfg = tiny_config(tmp_path, cycles=0.2, checkpoint_every_cycles=0.02)  # 20 events: many progress chances
-    logger = logging.getLogger("warpdem")
-    logger.addHandler(caplog.handler)  # the CLI's logger does not propagate to the root
-    try:
+    # no output event between the start and the end: progress must still come every few percent
+    cfg = tiny_config(tmp_path, cycles=0.2, checkpoint_every_cycles=0, observables_per_cycle=1,
+                      snapshots_per_cycle=0, landing_snapshots=False)
+    with caplog.at_level(logging.INFO, logger="warpdem"):
         assert main(["run", str(cfg), "--out", str(tmp_path / "p")]) == 0
-    finally:
-        logger.removeHandler(caplog.handler)
     percents = [float(r.getMessage().split("%")[0]) for r in caplog.records if "particle-steps/s" in r.getMessage()]
     assert percents[0] == 0.0, "a first line at once"
     assert percents[-1] == 100.0
@@ -246,7 +250,7 @@ def test_run_killed_before_first_checkpoint_restarts_with_the_same_command(tmp_p
     out = tmp_path / "killed"
     (out / "frames").mkdir(parents=True)  # what a run killed before its first checkpoint leaves
     (out / "frames" / "segment_0000.h5").write_bytes(b"partial")
-    (out / "config.yaml").write_text("name: tiny\n")
+    (out / "config.yaml").write_text(CONFIG_HEADER + "name: tiny\n")
     (out / "log.txt").write_text("old log\n")
     assert main(["run", "--resume", str(out)]) == 1
     line = one_line_error(capsys)
@@ -301,7 +305,7 @@ def test_render_and_report_without_pyvista(finished, monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "pyvista", None)  # import pyvista now raises ImportError
     assert main(["render", str(out)]) == 2
     line = one_line_error(capsys)
-    assert "pyvista" in line and "warpdem[render]" in line
+    assert "pyvista" in line and "'render' extra" in line and ".[render]" in line
     assert main(["report", str(out)]) == 0
     report = (out / "report" / "report.md").read_text()
     assert "height.png" in report and "top.png" not in report  # plots without renders
@@ -330,3 +334,94 @@ def test_check_prints_the_time_step_the_run_uses(tmp_path, capsys):
     sim = warpdem.Simulation(load_config(cfg), device="cpu")
     assert float(line.split()[3]) == pytest.approx(sim.dt, rel=1e-3)
     assert sim.dt == pytest.approx(0.02 * sim.contact_time * 0.1 / 0.5, rel=1e-12)
+
+
+def test_a_folder_of_other_files_is_never_cleared(tmp_path, capsys):
+    """--out on a folder whose config.yaml, log.txt or frames/ no warpdem run wrote: refused, files intact."""
+    cfg = tiny_config(tmp_path, cycles=0.05)
+    out = tmp_path / "project"
+    (out / "frames").mkdir(parents=True)
+    (out / "frames" / "data.txt").write_text("my data")
+    (out / "config.yaml").write_text(cfg.read_text())  # the user's own config, no warpdem header
+    (out / "log.txt").write_text("my notes")
+    assert main(["run", str(out / "config.yaml"), "--out", str(out), "--quiet"]) == 1
+    assert "no warpdem run wrote" in one_line_error(capsys)
+    assert (out / "frames" / "data.txt").read_text() == "my data" and (out / "log.txt").read_text() == "my notes"
+    assert sorted(p.name for p in out.iterdir()) == ["config.yaml", "frames", "log.txt"]
+
+
+def test_out_that_is_a_file_and_out_with_resume(tmp_path, capsys):
+    cfg = tiny_config(tmp_path, cycles=0.05)
+    (tmp_path / "afile").write_text("x")
+    assert main(["run", str(cfg), "--out", str(tmp_path / "afile")]) == 2
+    assert "is a file, not a folder" in one_line_error(capsys)
+    with pytest.raises(SystemExit):
+        main(["run", "--resume", str(tmp_path), "--out", str(tmp_path / "x")])
+    assert "--out does not apply to --resume" in capsys.readouterr().err
+
+
+def test_rejected_run_removes_the_folders_it_created(tmp_path, capsys):
+    mapping = yaml.safe_load(QUICK.read_text())
+    del mapping["time"]
+    cfg = tmp_path / "nolength.yaml"
+    cfg.write_text(yaml.safe_dump(mapping))
+    assert main(["run", str(cfg), "--out", str(tmp_path / "a" / "b" / "c")]) == 2
+    assert not (tmp_path / "a").exists()
+
+
+def test_bench_takes_the_global_flags_anywhere(monkeypatch):
+    import warpdem.bench
+
+    seen = []
+    monkeypatch.setattr(warpdem.bench, "main", lambda args: seen.append(list(args)))
+    for argv in (["--quiet", "bench", "--device", "cpu"], ["bench", "--device", "cpu", "-q"], ["--debug", "bench"]):
+        assert main(argv) == 0
+    assert seen == [["--device", "cpu"], ["--device", "cpu"], []]
+
+
+def test_interrupt_gives_one_line_and_the_resume_command(tmp_path, capsys, monkeypatch):
+    from warpdem import driver
+
+    cfg = tiny_config(tmp_path, cycles=0.3)
+    real = driver.Simulation.step
+
+    def interrupted(self, n=1):  # Ctrl-C after the first checkpoint
+        if self.steps > 0.15 * self.config.vibration.period / self.dt:
+            raise KeyboardInterrupt
+        return real(self, n)
+
+    monkeypatch.setattr(driver.Simulation, "step", interrupted)
+    out = tmp_path / "ctrl_c"
+    assert main(["run", str(cfg), "--out", str(out), "--quiet"]) == 130
+    err = [l for l in capsys.readouterr().err.splitlines() if not l.startswith("Warp CUDA warning")]
+    assert err == [f"warpdem: interrupted; continue from the last checkpoint with: warpdem run --resume {out}"]
+    assert "interrupted at step" in (out / "log.txt").read_text()
+    monkeypatch.setattr(driver.Simulation, "step", real)
+    assert main(["run", "--resume", str(out), "--quiet"]) == 0
+
+
+def test_config_yaml_records_the_device_that_ran(tmp_path):
+    cfg = tiny_config(tmp_path, cycles=0.05)
+    text = cfg.read_text().replace("device: null", "device: cuda:0")
+    cfg.write_text(text if "device: cuda:0" in text else text + "device: cuda:0\n")
+    out = tmp_path / "r"
+    assert main(["run", str(cfg), "--out", str(out), "--device", "cpu", "--quiet"]) == 0
+    written = (out / "config.yaml").read_text()
+    assert yaml.safe_load(written)["device"] == "cpu" and " on cpu" in history_of(written)[0]
+
+
+@pytest.mark.parametrize("where", ["host", "gpu"])
+def test_memory_beyond_the_machine_is_refused_before_allocation(tmp_path, capsys, monkeypatch, where):
+    import warpdem.budget as budget
+
+    cfg = tiny_config(tmp_path)
+    if where == "host":  # a machine with 1 MiB available: the ~1 MiB run does not fit
+        monkeypatch.setattr(budget, "host_available_bytes", lambda: 2**18)
+    else:  # a GPU with 256 KiB free
+        monkeypatch.setattr(budget, "device_free_bytes", lambda device: 2**18)
+    assert main(["check", str(cfg)]) == 2
+    line = one_line_error(capsys)
+    assert ("GiB available" if where == "host" else "MiB free") in line
+    assert main(["run", str(cfg), "--out", str(tmp_path / "out")]) == 2
+    one_line_error(capsys)
+    assert not (tmp_path / "out").exists()

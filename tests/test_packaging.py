@@ -70,3 +70,18 @@ def test_installed_wheel_runs_cli_and_simulation(wheel, tmp_path):
     out = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, env=env, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr[-2000:]
     assert "wheel ok" in out.stdout and "config" in out.stdout
+
+
+def test_a_checkout_on_pythonpath_uses_its_own_kernels(tmp_path):
+    """A source tree on PYTHONPATH (beside an installed warpdem) imports its own kernels/, never another's."""
+    import shutil
+
+    for top in ("warpdem", "kernels"):
+        shutil.copytree(ROOT / top, tmp_path / "tree" / top, ignore=shutil.ignore_patterns("__pycache__"))
+    script = ("import warpdem, warpdem.kernels.forces as kf, warpdem.kernels.contacts as kc; "
+              "print(warpdem.__file__); print(kf.__file__); print(kc.__file__)")
+    env = {**os.environ, "PYTHONPATH": str(tmp_path / "tree")}
+    out = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-2000:]
+    paths = out.stdout.split()
+    assert len(paths) == 3 and all(p.startswith(str(tmp_path / "tree")) for p in paths), paths

@@ -15,28 +15,23 @@ from ._version import __version__
 
 
 def _source_checkout_kernels():
-    """In a source checkout used through PYTHONPATH (no install), map the top-level kernels/ to
-    warpdem.kernels, as pip install does (pyproject.toml [tool.setuptools.package-dir])."""
+    """In a source checkout (warpdem/ beside kernels/, no warpdem/kernels), map that kernels/ to
+    warpdem.kernels, as pip install does (setup.py). The checkout's own kernels win over an
+    installed copy, so a checkout on PYTHONPATH never mixes its Python with another tree's kernels."""
     here = _os.path.dirname(_os.path.abspath(__file__))
     source = _os.path.join(_os.path.dirname(here), "kernels")
     if _os.path.isdir(_os.path.join(here, "kernels")) or "warpdem.kernels" in _sys.modules:
-        return
-    try:
-        import importlib.util
+        return  # an installed package (kernels inside it), or already mapped
+    if not _os.path.isfile(_os.path.join(source, "__init__.py")):
+        return  # an editable install's finder provides warpdem.kernels
+    import importlib.util
 
-        if importlib.util.find_spec("warpdem.kernels") is not None:
-            return  # an (editable) install provides it
-    except (ImportError, ValueError):
-        pass
-    if _os.path.isfile(_os.path.join(source, "__init__.py")):
-        import importlib.util
-
-        spec = importlib.util.spec_from_file_location(
-            "warpdem.kernels", _os.path.join(source, "__init__.py"), submodule_search_locations=[source]
-        )
-        module = importlib.util.module_from_spec(spec)
-        _sys.modules["warpdem.kernels"] = module
-        spec.loader.exec_module(module)
+    spec = importlib.util.spec_from_file_location(
+        "warpdem.kernels", _os.path.join(source, "__init__.py"), submodule_search_locations=[source]
+    )
+    module = importlib.util.module_from_spec(spec)
+    _sys.modules["warpdem.kernels"] = module
+    spec.loader.exec_module(module)
 
 
 _source_checkout_kernels()

@@ -10,14 +10,16 @@ The limits themselves are in :mod:`warpdem.limits`.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 
 from .container import WALL_NAMES
 from .errors import ConfigError
 from .layers import lattice_particle_count, load_particle_file
-from .limits import check_particle_count, check_table_size
+from .limits import check_particle_count, check_periodic_width, check_run_steps, check_table_size
 from .materials import automatic_time_step, shortest_contact_duration
-from .neighbors import contact_table_bytes, estimate_capacity
+from .contacts import table_bytes
+from .neighbors import estimate_capacity
 
 #: Particle-steps per second of the CPU kernels, measured on a 2-core machine (docs/performance.md).
 CPU_PARTICLE_STEPS_PER_S = 3.0e6
@@ -29,8 +31,8 @@ def state_bytes(n: int, capacity: int, pair_rolling: bool = False, wall_rolling:
     ``pair_rolling`` / ``wall_rolling``: the tables hold rolling-moment history too.
     """
     per_particle = 8 * 3 * 6 + 8 * 6 + 4 + 8 * 3 * 3 + 4  # vectors, scalars, list buffers, float32 points
-    return (n * per_particle + 2 * contact_table_bytes(n, capacity, pair_rolling)
-            + contact_table_bytes(n, len(WALL_NAMES), wall_rolling))
+    return (n * per_particle + 2 * table_bytes(n, capacity, pair_rolling)
+            + table_bytes(n, len(WALL_NAMES), wall_rolling))
 
 
 @dataclass(frozen=True)
@@ -101,20 +103,54 @@ def run_steps(config, dt: float) -> int | None:
     return None
 
 
-def preflight(config, device: str | None) -> Estimate:
-    """What ``warpdem run`` needs before it writes anything: a run length, the device, the memory.
+def preflight(config, device: str | None, *, require_device: bool = True) -> Estimate:
+    """Everything ``warpdem run`` needs before it writes anything; ``warpdem check`` runs the same.
 
-    Raises ConfigError with one line saying what is missing and what to do instead.
+    A run length of 1 to MAX_STEPS steps, particles that build and validate (lattice rows that
+    fit, a particle file whose arrays pass ``validate_particles``), a periodic box wide enough for
+    the neighbour search, the device (``require_device``), and the memory: on a GPU against its
+    free memory, on the CPU against the host's available memory. Raises ConfigError (or
+    ParticleInputError) with one line saying what is wrong and what to do instead.
     """
+    from .layers import particles_from_config
+
     est = estimate(config)
     if est.steps is None:
         raise ConfigError("the config gives no run length: set time.cycles (drive periods) or time.duration [s]")
-    resolve_device(device, est)
+    check_run_steps(est.steps, est.dt)
+    particles = particles_from_config(config)  # builds the lattice / validates the file (cheap: numpy)
+    check_periodic_width(config, float(particles["diameters"].max()), est.skin)
+    if require_device:
+        resolve_device(device, est)
+    check_memory(est, device)
+    return est
+
+
+def check_memory(est: Estimate, device: str | None) -> None:
+    """Refuse a run whose estimated memory exceeds the GPU's free memory or the host's available memory."""
     free = device_free_bytes(device)
     if free is not None and est.device_bytes > free:
         raise ConfigError(f"the run needs about {est.device_bytes / 2**20:.0f} MiB of device memory, "
                           f"{device} has {free / 2**20:.0f} MiB free")
-    return est
+    host = host_available_bytes()
+    if free is None and host is not None and est.device_bytes > host:
+        raise ConfigError(f"the run needs about {est.device_bytes / 2**30:.1f} GiB of memory, this machine has "
+                          f"{host / 2**30:.1f} GiB available: use a smaller box or a GPU with more memory")
+
+
+def host_available_bytes() -> int | None:
+    """Memory available to a new allocation on this machine [bytes] (Linux /proc/meminfo), or None."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
 
 
 def resolve_device(device: str | None, est: Estimate | None = None) -> str:

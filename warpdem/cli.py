@@ -24,6 +24,19 @@ def _common_flags(parser, suppress):
                         help="only warnings and errors (no progress, no INFO lines)")
 
 
+def _bounded_int(low, high):
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{value} is outside {low}-{high}")
+        return value
+
+    return parse
+
+
 def _parser():
     from ._version import __version__
 
@@ -46,18 +59,19 @@ def _parser():
     analyze = sub.add_parser("analyze", parents=[common], help="pattern and segregation analysis of a run folder")
     analyze.add_argument("run_dir")
     analyze.add_argument("--frames", choices=["landing", "phase", "all"], default="landing")
-    analyze.add_argument("--resolution", type=int, default=None, help="height-field cells along x")
+    analyze.add_argument("--resolution", type=_bounded_int(8, 4096), default=None,
+                         help="height-field cells along x (8-4096; default: box edge / largest diameter)")
     render = sub.add_parser("render", parents=[common], help="off-screen PNG renders of a run's frames")
     render.add_argument("run_dir")
     render.add_argument("--frames", choices=["landing", "phase", "all", "last"], default="last")
     render.add_argument("--view", nargs="+", choices=["top", "side", "3d"], default=["top"])
-    render.add_argument("--pixels", type=int, default=1024)
+    render.add_argument("--pixels", type=_bounded_int(16, 8192), default=1024, help="longer image side (16-8192)")
     render.add_argument("--movie", action="store_true",
                         help="write renders/movie.mp4 (GIF without ffmpeg): top view of the frames "
                              "(--frames; default all), fixed colour scale, time stamps")
     report = sub.add_parser("report", parents=[common], help="self-contained HTML + Markdown report of a run folder")
     report.add_argument("run_dir")
-    report.add_argument("--pixels", type=int, default=600)
+    report.add_argument("--pixels", type=_bounded_int(16, 8192), default=600)
     export = sub.add_parser("export", parents=[common], help="self-contained copy of a run's trajectory (H5MD + XDMF), no frames/ needed")
     export.add_argument("run_dir")
     export.add_argument("--out", default=None, help="output folder (default: RUN_DIR/export)")
@@ -78,10 +92,14 @@ def _parser():
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    if argv[:1] == ["bench"]:
+    command = next((a for a in argv if not a.startswith("-")), None)
+    if command == "bench":  # bench has its own parser; the global flags may stand anywhere
         from .bench import main as bench_main
 
-        bench_main(argv[1:])
+        flags = {"--quiet", "-q", "--debug"}
+        _console_logging(quiet=bool(flags & set(argv) - {"--debug"}))
+        rest = [a for a in argv if a not in flags]
+        bench_main(rest[rest.index("bench") + 1:])
         return 0
     parser = _parser()
     args = parser.parse_args(argv)
@@ -120,6 +138,15 @@ def main(argv=None) -> int:
             raise
         print(f"warpdem: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        if args.debug:
+            raise
+        hint = ""
+        if args.command == "run":
+            folder = args.resume or args.out or "runs/<name>"
+            hint = f"; continue from the last checkpoint with: warpdem run --resume {folder}"
+        print(f"warpdem: interrupted{hint}", file=sys.stderr)
+        return 130
     except (WarpdemError, OSError) as exc:
         if args.debug:
             raise
@@ -128,16 +155,16 @@ def main(argv=None) -> int:
 
 
 def _console_logging(quiet: bool):
-    """INFO lines (WARNING with --quiet) of the 'warpdem' logger on stderr; set once, here only."""
-    logger = logging.getLogger("warpdem")
-    handler = next((h for h in logger.handlers if isinstance(h, _ConsoleHandler)), None)
-    if handler is None:
+    """INFO lines (WARNING with --quiet) of the 'warpdem' loggers on stderr; set once, here only."""
+    root = logging.getLogger()
+    handler = next((h for h in root.handlers if isinstance(h, _ConsoleHandler)), None)
+    if handler is None:  # on the root logger, for warpdem's records only: other loggers keep theirs
         handler = _ConsoleHandler()
         handler.setFormatter(logging.Formatter("%(message)s"))
-        logger.addHandler(handler)
-        logger.propagate = False
+        handler.addFilter(logging.Filter("warpdem"))
+        root.addHandler(handler)
     handler.setLevel(logging.WARNING if quiet else logging.INFO)
-    logger.setLevel(logging.INFO)
+    logging.getLogger("warpdem").setLevel(logging.INFO)
 
 
 class _ConsoleHandler(logging.StreamHandler):
@@ -177,6 +204,8 @@ def _run(args, parser):
     if args.resume:
         if args.config:
             parser.error("give either CONFIG or --resume RUN_DIR, not both")
+        if args.out:
+            parser.error("--out does not apply to --resume: the run continues in RUN_DIR")
         run = Run.resume(args.resume, device=args.device, quiet=args.quiet, overrides=args.set)
     else:
         if not args.config:
@@ -196,8 +225,6 @@ def _render(args):
     from .render import FrameRenderer
 
     run_dir = Path(args.run_dir)
-    out = run_dir / "renders"
-    out.mkdir(exist_ok=True)
     if args.movie:
         from .movie import write_movie
 
@@ -207,8 +234,12 @@ def _render(args):
         kind = traj.kind
         frames = {"landing": np.flatnonzero(kind == 1), "phase": np.flatnonzero(kind == 0),
                   "all": np.arange(len(kind)), "last": np.arange(len(kind))[-1:]}[args.frames]
+        if len(frames) == 0:
+            raise ConfigError(f"{run_dir} has no {args.frames} frames (--frames all, phase, landing or last)")
         d, edges = traj.diameter, traj.edges
-        renderer = FrameRenderer(pixels=args.pixels)
+        renderer = FrameRenderer(pixels=args.pixels)  # before the folder: no pyvista, no empty renders/
+        out = run_dir / "renders"
+        out.mkdir(exist_ok=True)
         for k in frames:
             x = traj.positions[k]
             for view in args.view:
@@ -221,15 +252,13 @@ def _render(args):
 
 def _check(args):
     """Validate a config for `run` (run length, device, memory) and print its derived quantities."""
-    from .budget import device_free_bytes, estimate, human_seconds, resolve_device
+    from .budget import device_free_bytes, human_seconds, preflight, resolve_device
     from .config import load_config
     from .materials import contact_duration, particle_stiffness, series, sphere_mass, wall_loading_stiffness
 
     config = load_config(args.config, args.set)
-    est = estimate(config)
-    if est.steps is None:
-        raise ConfigError("the config gives no run length: set time.cycles (drive periods) or time.duration [s]")
     device = args.device or config.device
+    est = preflight(config, device, require_device=False)  # all that run checks but the device
     try:
         resolved, device_note = resolve_device(device, est), ""
     except ConfigError as exc:  # a config for another machine is still a valid config
@@ -270,9 +299,6 @@ def _check(args):
         device_note or f"device           {resolved}" + (
             f"; on the CPU about {human_seconds(est.cpu_seconds)}" if resolved == "cpu" else ""),
     ]
-    if free is not None and est.device_bytes > free:
-        raise ConfigError(f"the run needs about {est.device_bytes / 2**20:.0f} MiB of device memory, "
-                          f"{resolved} has {free / 2**20:.0f} MiB free")
     print("\n".join(lines))
     return 0
 

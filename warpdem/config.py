@@ -245,6 +245,15 @@ def _check_ranges(config):
         raise ConfigError("'time.duration' [s] and 'time.cycles' are exclusive: give one of them")
     if t.cycles is not None and config.vibration.frequency <= 0:
         raise ConfigError("'time.cycles' needs 'vibration.frequency' > 0 [Hz]")
+    out = config.output
+    # frames a cycle: the phase frames and (typically) one landing, plus one spare
+    frames = -(-out.snapshots_per_cycle // out.snapshot_every_cycles) + (1 if out.landing_snapshots else 0) + 1
+    if out.observables_per_cycle < frames:
+        raise ConfigError(
+            f"'output.observables_per_cycle' = {out.observables_per_cycle} is below the {frames} frames a cycle "
+            f"({out.snapshots_per_cycle} phase frames every {out.snapshot_every_cycles} cycle(s), "
+            f"{'a landing, ' if out.landing_snapshots else ''}1 spare): MDAnalysis reads an observable per "
+            f"frame and fails on fewer samples (docs/output.md); raise it to >= {frames}")
 
 
 # ---------------------------------------------------------------- files and overrides

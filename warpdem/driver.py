@@ -54,7 +54,8 @@ class Progress:
     """Progress of a run: a one-line bar on a terminal; otherwise log lines (a log file, a batch job).
 
     Off a terminal (and always in ``log.txt``) the first line comes at once, then one every
-    ``step_percent`` of the run or every ``max_interval`` seconds, whichever is first.
+    ``step_percent`` of the run (the run loop stops at those steps: :meth:`next_step`), or
+    sooner when an operation's step comes after ``max_interval`` seconds.
     """
 
     def __init__(self, total_steps, n, period, logger, quiet=False, step_percent=5.0, max_interval=300.0):
@@ -94,6 +95,10 @@ class Progress:
             sys.stderr.flush()
         else:
             self.log.info("%5.1f%%  %s", 100 * frac, text)
+
+    def next_step(self, now: int) -> int:
+        """The next step at which a progress line is due (the run stops there too): every step_percent."""
+        return max(now + 1, math.ceil(self.next_percent / 100.0 * self.total))
 
     def close(self):
         if self.tty and not self.closed:
@@ -176,21 +181,27 @@ class Run:
         self.log.addHandler(self._memory_log)
         device = device or config.device
         self._lock = None
-        created = self.run_dir is not None and not self.run_dir.exists()
+        created = _first_missing(self.run_dir) if self.run_dir is not None else None
         try:
             if self.run_dir is not None:
-                self.run_dir.mkdir(parents=True, exist_ok=True)
+                if self.run_dir.exists() and not self.run_dir.is_dir():
+                    raise ConfigError(f"--out {self.run_dir} is a file, not a folder")
+                try:
+                    self.run_dir.mkdir(parents=True, exist_ok=True)
+                except OSError as exc:
+                    raise ConfigError(f"cannot create the run folder {self.run_dir}: {exc.strerror}") from None
                 self._lock = _resume["lock"] if _resume else FolderLock(self.run_dir)
                 if not _resume and (self.run_dir / "checkpoint.npz").exists():
                     raise CheckpointError(
                         f"{self.run_dir} already holds a run; use --resume {self.run_dir} or another --out")
             preflight(config, device)
             self.sim = Simulation(config, device=device, statistics=config.statistics)
+            removed = clear_unfinished(self.run_dir) if self.run_dir is not None and not _resume else []
         except BaseException:
             if self._lock is not None:
-                self._lock.release()
-            if created and not any(p.name != ".lock" for p in self.run_dir.iterdir()):
-                shutil.rmtree(self.run_dir, ignore_errors=True)  # leave no empty folder behind
+                self._lock.release(discard=not _resume)  # a rejected run leaves nothing behind
+            if created is not None and self.run_dir.is_dir() and not any(self.run_dir.iterdir()):
+                shutil.rmtree(created, ignore_errors=True)  # the folders this call created, if still empty
             self.log.removeHandler(self._memory_log)
             raise
         sim = self.sim
@@ -204,19 +215,20 @@ class Run:
         self.frames = Frames()
         self._log_handler = None
         if self.run_dir is not None:
-            self._open_folder(_resume)
+            self._open_folder(_resume, removed)
         self.log.info("run %s: %d particles, dt %.4g s, %d steps (%s steps/cycle), device %s", config.name, sim.n,
                       sim.dt, self.total_steps, f"{self.steps_per_cycle:.0f}", sim.device)
 
-    def _open_folder(self, resume):
+    def _open_folder(self, resume, removed):
         config, sim = self.config, self.sim
         if not resume:
-            removed = clear_unfinished(self.run_dir)
-            history = [history_entry("started", 0)]
+            history = [history_entry("started", 0, device=str(sim.device))]
         else:
-            removed = []
-            history = resume["history"] + [history_entry("resumed", resume["step"], resume["overrides"])]
-        self.config_text = config_text(resolved_mapping(config), history)
+            history = resume["history"] + [history_entry("resumed", resume["step"], resume["overrides"],
+                                                         device=str(sim.device))]
+        mapping = resolved_mapping(config)
+        mapping["device"] = str(sim.device)  # the device that runs it (a --device override included)
+        self.config_text = config_text(mapping, history)
         _atomic_write_text(self.run_dir / "config.yaml", self.config_text)
         self._log_handler = logging.FileHandler(self.run_dir / "log.txt", mode="a" if resume else "w")
         self._log_handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
@@ -281,12 +293,13 @@ class Run:
         meta = load_checkpoint(run.sim, ckpt)
         extra = meta["extra"]
         run.writer.discard_uncommitted(extra["segments"])
-        run._load_operations(extra)
+        run.restore_operations(extra)
         run.log.info("resumed %s at step %d (t = %.6g s)%s", run_dir, run.sim.steps, run.sim.time,
                      "".join(f" --set {o}" for o in overrides))
         return run
 
-    def _load_operations(self, extra):
+    def restore_operations(self, extra):
+        """Load the operations' states from a checkpoint's driver part (format 1 or 2)."""
         states = extra.get("operations")
         if extra.get("format", 1) < 2:  # format 1: fixed keys
             states = {"observables": {"series": extra["observables"]},
@@ -314,8 +327,11 @@ class Run:
                     op.start(self)
             progress = Progress(self.total_steps, sim.n, self.period, self.log, quiet=self.quiet)
             progress.update(sim)  # a first line at once
+            if self.total_steps <= sim.steps:
+                raise ConfigError(f"the run length is {self.total_steps} steps: nothing to run (dt = {sim.dt:.3g} s)")
             while sim.steps < self.total_steps:
-                target = min(min(op.trigger.next(sim.steps) for op in self.operations), self.total_steps)
+                target = min(min(op.trigger.next(sim.steps) for op in self.operations),
+                             progress.next_step(sim.steps), self.total_steps)
                 sim.step(target - sim.steps)
                 for op in self.operations:
                     if op.trigger.due(sim.steps):
@@ -326,6 +342,10 @@ class Run:
             progress.update(sim, force=True)
             progress.close()
             self.log.info("finished %s: %d steps, t = %.6g s", cfg.name, sim.steps, sim.time)
+        except KeyboardInterrupt:
+            where = f"; resume with warpdem run --resume {self.run_dir}" if self.run_dir is not None else ""
+            self.log.info("interrupted at step %d (t = %.6g s)%s", sim.steps, sim.time, where)
+            raise
         finally:
             self.close()
         return self.result()
@@ -389,6 +409,16 @@ def run_case(config, *, device=None, run_dir=None, operations=None, quiet=True) 
     ``run_dir=None`` (default) runs in memory; a folder gives the run folder of ``warpdem run``.
     """
     return Run(config, run_dir, device=device, quiet=quiet, operations=operations).execute()
+
+
+def _first_missing(path: Path) -> Path | None:
+    """The outermost folder of ``path`` that does not exist yet (None if it all exists)."""
+    missing = None
+    for candidate in [path, *path.parents]:
+        if candidate.exists():
+            break
+        missing = candidate
+    return missing
 
 
 def _read_config_text(path):

@@ -31,7 +31,7 @@ class MissingExtraError(WarpdemError, ImportError):
     """An optional dependency is not installed; the message names the pip extra that brings it."""
 
     def __init__(self, what: str, package: str, extra: str):
-        super().__init__(f"{what} needs {package}, which is not installed: "
-                         f"python3 -m pip install 'warpdem[{extra}]'")
+        super().__init__(f"{what} needs {package}, which is not installed: install the '{extra}' extra "
+                         f"(python3 -m pip install \".[{extra}]\" in the warpdem source folder)")
         self.package = package
         self.extra = extra

@@ -30,10 +30,11 @@ def export_run(run_dir, out=None, *, compression="gzip") -> Path:
     """Write the self-contained trajectory of ``run_dir`` into ``out`` (default RUN_DIR/export); returns its path."""
     run_dir = Path(run_dir)
     out = Path(out) if out is not None else run_dir / "export"
-    out.mkdir(parents=True, exist_ok=True)
     path = out / TRAJECTORY_NAME
     tmp = path.with_name(path.name + ".tmp")
-    with Trajectory(run_dir) as src, h5py.File(tmp, "w") as dst:
+    src = Trajectory(run_dir)  # raises for a broken copy before anything is created
+    out.mkdir(parents=True, exist_ok=True)
+    with src, h5py.File(tmp, "w") as dst:
         sources = {}
         for field in src.fields:
             group = dst.create_group(f"frames/{field}")

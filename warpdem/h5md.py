@@ -101,8 +101,12 @@ class TrajectoryWriter:
         self._active = None
         self._active_meta = None
         if self.index_path.exists():
-            index = json.loads(self.index_path.read_text())
-            self.segments = index["segments"]
+            try:
+                index = json.loads(self.index_path.read_text())
+                self.segments = index["segments"]
+            except (ValueError, KeyError, TypeError, UnicodeDecodeError):
+                raise TrajectoryError(f"{self.index_path} is damaged (not the segment index warpdem writes); "
+                                      f"the run folder's frames cannot be resumed") from None
             if index.get("format", 1) < SEGMENT_FORMAT:
                 self._migrate_segments()
 

@@ -115,6 +115,7 @@ def validate_particles_section(section) -> dict | None:
     if not isinstance(section, Mapping):
         raise ConfigError(f"'particles' must be a mapping, got {type(section).__name__}")
     reject_unknown(section, set(PARTICLE_KEYS), "particles")
+    section = {k: v for k, v in section.items() if v is not None}  # null: not given (--set particles.layers=null)
     if ("layers" in section) == ("file" in section):
         raise ConfigError("'particles' needs exactly one of 'layers' (lattice layers) or 'file' (a .npz)")
     if "file" in section:
@@ -141,14 +142,28 @@ def validate_particles_section(section) -> dict | None:
 
 def load_particle_file(path) -> dict:
     """Arrays of an explicit particle file (.npz, see :func:`validate_particles_section`)."""
+    import zipfile
+
     try:
-        with np.load(path) as data:
+        data = np.load(path, allow_pickle=False)
+    except FileNotFoundError:
+        raise ConfigError(f"'particles.file': {path} does not exist") from None
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        kind = "an archive numpy cannot read" if isinstance(exc, (ValueError, EOFError)) else str(exc)
+        raise ConfigError(f"'particles.file': {path} is not a .npz of particle arrays ({kind})") from None
+    if not isinstance(data, np.lib.npyio.NpzFile):
+        raise ConfigError(f"'particles.file': {path} holds a single array (.npy); save the arrays with "
+                          f"numpy.savez(path, positions=..., diameters=...)")
+    try:
+        with data:
             arrays = {k: np.asarray(data[k]) for k in FILE_ARRAYS if k in data}
-    except (OSError, ValueError) as exc:
-        raise ConfigError(f"'particles.file': cannot read {path}: {exc}") from None
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        raise ConfigError(f"'particles.file': cannot read {path}: {type(exc).__name__}") from None
     missing = [k for k in ("positions", "diameters") if k not in arrays]
     if missing:
         raise ConfigError(f"'particles.file' {path} lacks the array(s) {missing} (positions [m] (N, 3), diameters [m])")
+    if arrays["diameters"].size == 0:
+        raise ConfigError(f"'particles.file' {path} holds no particles (empty diameters)")
     for name, values in arrays.items():
         wanted = np.integer if name == "species" else np.number
         if not (np.issubdtype(values.dtype, wanted) and not np.issubdtype(values.dtype, np.complexfloating)):

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import ConfigError, MissingExtraError
+
 KINDS = {0: "phase", 1: "landing"}
 
 
@@ -62,7 +64,10 @@ def write_movie(run_dir, path=None, *, frames="all", pixels=512, fps=8.0, cmap="
     ``frames``: "all", "phase" (the snapshots at fixed drive phases) or "landing"; ``fmt``:
     "mp4", "gif" or None (mp4 if imageio's ffmpeg plugin is there, else gif).
     """
-    import imageio.v2 as imageio
+    try:
+        import imageio.v2 as imageio
+    except ImportError:
+        raise MissingExtraError("movies", "imageio", "render") from None
 
     from .h5md import Trajectory
     from .render import FrameRenderer
@@ -75,16 +80,16 @@ def write_movie(run_dir, path=None, *, frames="all", pixels=512, fps=8.0, cmap="
             fmt = "mp4"
         except ImportError:
             fmt = "gif"
-    if path is None:
-        (run_dir / "renders").mkdir(exist_ok=True)
-        path = run_dir / "renders" / f"movie.{fmt}"
-    path = Path(path)
     with Trajectory(run_dir) as traj:
         kind = np.asarray(traj.kind)
         select = {"all": np.arange(len(kind)), "phase": np.flatnonzero(kind == 0),
                   "landing": np.flatnonzero(kind == 1)}[frames]
         if len(select) == 0:
-            raise ValueError(f"no {frames} frames in {run_dir}")
+            raise ConfigError(f"{run_dir} has no {frames} frames to make a movie of (--frames all, phase or landing)")
+        if path is None:
+            (run_dir / "renders").mkdir(exist_ok=True)
+            path = run_dir / "renders" / f"movie.{fmt}"
+        path = Path(path)
         clim = surface_range(traj, select)
         frequency = _frequency(traj)
         renderer = FrameRenderer(pixels=pixels, cmap=cmap)

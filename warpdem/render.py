@@ -10,7 +10,7 @@ Views use a parallel projection that frames the box exactly:
 - ``side``: from -y, coloured by diameter (Figs. 16-21);
 - ``3d``: an oblique view, coloured by diameter.
 
-pyvista is imported only here (``pip install warpdem[render]``). Returned images are
+pyvista is imported only here (the `render` extra: ``pip install ".[render]"``). Returned images are
 (height, width, 3) uint8 arrays as on screen: row 0 is the top of the picture (largest y in a
 top view); ``height_field_from_image(..., origin="upper")`` reads top views back as heights.
 """

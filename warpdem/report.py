@@ -123,6 +123,16 @@ def _renders(run_dir: Path, out: Path, pixels: int) -> list[tuple[str, Path]]:
     return items
 
 
+def _config_of(run_dir: Path) -> dict:
+    """The run's config: config.yaml, or (an exported trajectory folder) the trajectory's /parameters."""
+    if (run_dir / "config.yaml").exists():
+        return yaml.safe_load((run_dir / "config.yaml").read_text())
+    from .h5md import Trajectory
+
+    with Trajectory(run_dir) as traj:
+        return yaml.safe_load(traj.config_yaml)
+
+
 def write_report(run_dir, *, pixels=600) -> Path:
     """Write ``RUN_DIR/report/report.html`` and ``report.md``; returns the HTML path.
 
@@ -136,11 +146,11 @@ def write_report(run_dir, *, pixels=600) -> Path:
     if is_sweep_folder(run_dir):
         return write_sweep_report(run_dir)
     out = run_dir / "report"
-    out.mkdir(exist_ok=True)
     if not (run_dir / "analysis" / "summary.json").exists():
         analyze_run(run_dir)
     summary = json.loads((run_dir / "analysis" / "summary.json").read_text())
-    config = yaml.safe_load((run_dir / "config.yaml").read_text())
+    config = _config_of(run_dir)
+    out.mkdir(exist_ok=True)
     try:
         renders = _renders(run_dir, out, pixels)
     except MissingExtraError as exc:  # the plots need only matplotlib: write the report without renders

@@ -1,10 +1,12 @@
 """YAML for config files and ``--set`` values: the numbers people write, no silent surprises.
 
 PyYAML follows YAML 1.1, which reads ``8e-05``, ``1e8`` and ``2E-4`` as strings (its float
-pattern needs a dot). This loader reads every decimal number with an exponent as a float
-(``8e-5``, ``1e8``, ``1.0e+8``, ``2E-4``), rejects duplicate keys (YAML would keep the last one
-silently), and turns every parser failure (binary files, documents nested thousands deep) into
-a one-line :class:`~warpdem.errors.ConfigError`.
+pattern needs a dot), ``1:30`` as 90 and ``010`` as 8. This loader reads numbers as YAML 1.2 does:
+every decimal number with an exponent is a float (``8e-5``, ``1e8``, ``1.0e+8``, ``2E-4``),
+integers are decimal, ``0o`` octal or ``0x`` hexadecimal (``1:30`` and ``1_000`` stay strings).
+It also rejects duplicate keys (YAML would keep the last one silently) and turns every parser
+failure (binary files, documents nested thousands deep) into a one-line
+:class:`~warpdem.errors.ConfigError`.
 """
 
 from __future__ import annotations
@@ -49,11 +51,27 @@ class ConfigLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
+_INT_TAG = "tag:yaml.org,2002:int"
+#: YAML 1.2 core integers: decimal, 0o octal, 0x hexadecimal (no base-60 "1:30" = 90, no "010" = 8).
+_INT = re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$")
+
+
+def _construct_int(loader, node):
+    text = loader.construct_scalar(node)
+    if text.startswith("0x"):
+        return int(text[2:], 16)
+    if text.startswith("0o"):
+        return int(text[2:], 8)
+    return int(text, 10)
+
+
 ConfigLoader.yaml_implicit_resolvers = {
-    first: [(tag, regex) for tag, regex in resolvers if tag != _FLOAT_TAG]
+    first: [(tag, regex) for tag, regex in resolvers if tag not in (_FLOAT_TAG, _INT_TAG)]
     for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
 }
+ConfigLoader.add_implicit_resolver(_INT_TAG, _INT, list("-+0123456789"))
 ConfigLoader.add_implicit_resolver(_FLOAT_TAG, _FLOAT, list("-+0123456789."))
+ConfigLoader.add_constructor(_INT_TAG, _construct_int)
 
 
 #: Deepest flow nesting ([...] / {...}) a config may have; a run config needs 3.

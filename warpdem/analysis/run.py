@@ -105,8 +105,8 @@ def analyze_run(run_dir, *, resolution=None, frames="landing") -> Path:
     """Analyse the frames of a run folder (``frames``: "landing", "phase" or "all"); returns the output folder."""
     run_dir = Path(run_dir)
     out = run_dir / "analysis"
+    f, positions, info = _read(run_dir)  # before the folder: a broken copy leaves no empty analysis/
     out.mkdir(exist_ok=True)
-    f, positions, info = _read(run_dir)
     try:
         frequency = _frequency(f)
         if resolution is None:
