@@ -425,3 +425,79 @@ def test_memory_beyond_the_machine_is_refused_before_allocation(tmp_path, capsys
     assert main(["run", str(cfg), "--out", str(tmp_path / "out")]) == 2
     one_line_error(capsys)
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("kind", ["empty", "npy", "text"])
+def test_bad_particle_files_give_one_line(tmp_path, capsys, kind):
+    path = tmp_path / "p.npz"
+    if kind == "empty":
+        np.savez(path, positions=np.zeros((0, 3)), diameters=np.zeros(0))
+    elif kind == "npy":
+        with open(path, "wb") as fh:
+            np.save(fh, np.zeros((3, 3)))
+    else:
+        path.write_text("positions: 1 2 3\n")
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("container: {size: [0.001, 0.001, 0.002]}\nparticles: {file: p.npz}\ntime: {duration: 1.0e-5}\n")
+    assert main(["check", str(cfg)]) == 2
+    line = one_line_error(capsys)
+    assert {"empty": "holds no particles", "npy": "single array (.npy)", "text": "is not a .npz"}[kind] in line
+
+
+def test_yaml_12_integers_and_null_as_not_given(tmp_path):
+    from warpdem.yaml_loader import parse_yaml
+
+    assert parse_yaml("a: 010\nb: 1:30\nc: 0x10\nd: 0o17\ne: 1_000\n", "t") == \
+        {"a": 10, "b": "1:30", "c": 16, "d": 15, "e": "1_000"}
+    np.savez(tmp_path / "p.npz", positions=[[5e-4, 5e-4, 1e-4]], diameters=[1.6e-4])
+    cfg = tiny_config(tmp_path)
+    config = load_config(cfg, ["particles.layers=null", f"particles.file={tmp_path / 'p.npz'}"])
+    assert config.particles == {"file": str(tmp_path / "p.npz")}
+
+
+def test_damaged_frame_index_on_resume(finished, tmp_path, capsys):
+    import shutil
+
+    _, done = finished
+    out = tmp_path / "damaged_index"
+    shutil.copytree(done, out)
+    (out / "frames" / "index.json").write_text("garbage")
+    assert main(["run", "--resume", str(out), "--set", "time.cycles=0.4", "--quiet"]) == 1
+    assert "index.json is damaged" in one_line_error(capsys)
+
+
+def test_commands_on_a_broken_copy_leave_no_empty_folders(finished, tmp_path, capsys):
+    import shutil
+
+    _, done = finished
+    copy = tmp_path / "copy"
+    copy.mkdir()
+    shutil.copy(done / "trajectory.h5md", copy)  # without frames/
+    for command in (["analyze", str(copy)], ["render", str(copy)], ["export", str(copy)], ["report", str(copy)]):
+        assert main(command) == 1, command
+        assert "frames" in one_line_error(capsys)
+    assert sorted(p.name for p in copy.iterdir()) == ["trajectory.h5md"]
+
+
+def test_render_without_the_requested_frames_and_movie_without_imageio(finished, capsys, monkeypatch):
+    _, out = finished
+    from warpdem.h5md import Trajectory
+
+    with Trajectory(out) as traj:
+        has_landing = bool(np.any(np.asarray(traj.kind) == 1))
+    if not has_landing:
+        assert main(["render", str(out), "--frames", "landing"]) == 2
+        assert "no landing frames" in one_line_error(capsys)
+    monkeypatch.setitem(sys.modules, "imageio", None)
+    monkeypatch.setitem(sys.modules, "imageio.v2", None)
+    assert main(["render", str(out), "--movie"]) == 2
+    line = one_line_error(capsys)
+    assert "imageio" in line and "'render' extra" in line
+
+
+def test_report_of_an_exported_folder(finished, tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    _, out = finished
+    assert main(["export", str(out), "--out", str(tmp_path / "exported")]) == 0
+    assert main(["report", str(tmp_path / "exported")]) == 0
+    assert (tmp_path / "exported" / "report" / "report.html").exists()
