@@ -13,7 +13,8 @@ import pytest
 import yaml
 
 from warpdem.cli import main
-from warpdem.config import load_mapping
+
+from util import quick_mapping, write_config
 
 ROOT = Path(__file__).resolve().parents[1]
 QUICK = ROOT / "configs" / "quickstart.yaml"
@@ -21,14 +22,9 @@ QUICK = ROOT / "configs" / "quickstart.yaml"
 
 def small_config(tmp_path, **time):
     """The quickstart cell with 5 lattice layers at Gamma 2.5, 400 Hz: ~30k steps a cycle."""
-    mapping = load_mapping(QUICK)
-    mapping["vibration"] = {"gamma": 2.5, "frequency": 400.0}
-    mapping["particles"]["layers"] = [{"diameter": 1.6e-4, "count": 5, "species": 0}]
-    mapping["time"] = {"cycles": 3.0, **time}
-    mapping["output"] = {"snapshots_per_cycle": 4, "observables_per_cycle": 16, "checkpoint_every_cycles": 0.5}
-    path = tmp_path / "small.yaml"
-    path.write_text(yaml.safe_dump(mapping))
-    return path
+    mapping = quick_mapping(5, cycles=3.0, checkpoint_every_cycles=0.5)
+    mapping["time"].update(time)
+    return write_config(tmp_path, mapping, "small.yaml")
 
 
 @pytest.fixture(scope="module")

@@ -11,8 +11,10 @@ import yaml
 
 from warpdem import ConfigError
 from warpdem.cli import main
-from warpdem.config import load_config, load_mapping, schema_markdown
+from warpdem.config import load_config, schema_markdown
 from warpdem.rundir import CONFIG_HEADER, FolderLock, history_of
+
+from util import quick_mapping, write_config
 
 ROOT = Path(__file__).resolve().parents[1]
 QUICK = ROOT / "configs" / "quickstart.yaml"
@@ -20,15 +22,7 @@ QUICK = ROOT / "configs" / "quickstart.yaml"
 
 def tiny_config(tmp_path, name="tiny.yaml", cycles=0.3, **output):
     """162 spheres (2 lattice layers of 9 x 9) at 400 Hz: about 10k steps a cycle."""
-    mapping = load_mapping(QUICK)
-    mapping["vibration"] = {"gamma": 2.5, "frequency": 400.0}
-    mapping["particles"]["layers"] = [{"diameter": 1.6e-4, "count": 2, "species": 0}]
-    mapping["time"] = {"cycles": cycles}
-    mapping["output"] = {"snapshots_per_cycle": 4, "observables_per_cycle": 16, "checkpoint_every_cycles": 0.1,
-                         **output}
-    path = tmp_path / name
-    path.write_text(yaml.safe_dump(mapping))
-    return path
+    return write_config(tmp_path, quick_mapping(2, cycles=cycles, **output), name)
 
 
 def one_line_error(capsys):

@@ -4,18 +4,16 @@ layout-1 run folders, copies without frames/ and `warpdem export` (issue 9, item
 import json
 import shutil
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import h5py
 import numpy as np
 import pytest
-import yaml
 
 from warpdem.cli import main
-from warpdem.config import load_mapping
 from warpdem.h5md import Trajectory, TrajectoryError, TrajectoryWriter
 
-ROOT = Path(__file__).resolve().parents[1]
+from util import quick_mapping, write_config
+
 # MDAnalysis warns that a topology-free universe has no types or masses to guess: expected here
 pytestmark = pytest.mark.filterwarnings("ignore:there is no reference attributes:UserWarning")
 EDGES = [1.6e-3, 1.6e-3, 6e-3]  # the quickstart cell [m]
@@ -23,15 +21,7 @@ EDGES = [1.6e-3, 1.6e-3, 6e-3]  # the quickstart cell [m]
 
 def tiny_config(tmp_path, **output):
     """The quickstart cell with 3 lattice layers (243 spheres) at 400 Hz for one cycle: ~8 s on one core."""
-    mapping = load_mapping(ROOT / "configs" / "quickstart.yaml")
-    mapping["vibration"] = {"gamma": 2.5, "frequency": 400.0}
-    mapping["particles"]["layers"] = [{"diameter": 1.6e-4, "count": 3, "species": 0}]
-    mapping["time"] = {"cycles": 1.0}
-    mapping["output"] = {"snapshots_per_cycle": 4, "observables_per_cycle": 16, "checkpoint_every_cycles": 0.5,
-                         **output}
-    path = tmp_path / "tiny.yaml"
-    path.write_text(yaml.safe_dump(mapping))
-    return path
+    return write_config(tmp_path, quick_mapping(3, cycles=1.0, checkpoint_every_cycles=0.5, **output), "tiny.yaml")
 
 
 @pytest.fixture(scope="module")

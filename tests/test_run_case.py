@@ -2,30 +2,22 @@
 
 import json
 import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 import warpdem
 from warpdem.checkpoint import CHECKPOINT_FORMAT, CheckpointError, read_meta
-from warpdem.config import load_mapping
 from warpdem.driver import Run
 from warpdem.h5md import Trajectory
 
-ROOT = Path(__file__).resolve().parents[1]
+from util import quick_mapping
+
 
 
 def mapping(gamma=2.5, cycles=0.3, name="case"):
     """162 spheres (2 lattice layers of 9 x 9) at 400 Hz: about 10k steps a cycle."""
-    m = load_mapping(ROOT / "configs" / "quickstart.yaml")
-    m["name"] = name
-    m["vibration"] = {"gamma": gamma, "frequency": 400.0}
-    m["particles"]["layers"] = [{"diameter": 1.6e-4, "count": 2, "species": 0}]
-    m["time"] = {"cycles": cycles}
-    m["output"] = {"snapshots_per_cycle": 4, "observables_per_cycle": 16, "checkpoint_every_cycles": 0.1}
-    return m
+    return quick_mapping(2, gamma=gamma, cycles=cycles, name=name)
 
 
 @pytest.fixture(scope="module")

@@ -99,7 +99,6 @@ def test_per_particle_and_per_species_work_match_kinetic_energy_lost_by_each():
     lost = e0 - energy(sim.state())
     sample = sim.statistics.sample()
     w = sample.dissipated_work
-    scale = lost.sum()
     # a wall impact's work is its sphere's own loss (measured: 8e-13 of it, round-off)
     np.testing.assert_allclose(w[:n_wall], lost[:n_wall], rtol=1e-11)
     # a pair's two halves add up to the pair's loss (and are equal halves). Oblique frictional pairs

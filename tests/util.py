@@ -28,3 +28,31 @@ def grid_xy(count, spacing, origin):
     side = int(np.ceil(np.sqrt(count)))
     ij = np.array([(a, b) for a in range(side) for b in range(side)][:count], dtype=float)
     return origin + ij * spacing
+
+
+def quick_mapping(layers=2, *, gamma=2.5, frequency=400.0, cycles=0.3, name=None, **output):
+    """The quickstart cell (9 x 9 spheres of 0.16 mm a layer, periodic 1.6 mm) with ``layers``
+    lattice layers at Gamma ``gamma``, ``frequency`` [Hz], for ``cycles``: about 10k steps a cycle
+    at 400 Hz. ``output`` keys override the small defaults (4 frames, 16 samples a cycle,
+    checkpoints every 0.1 cycle)."""
+    from pathlib import Path
+
+    from warpdem.config import load_mapping
+
+    m = load_mapping(Path(__file__).resolve().parents[1] / "configs" / "quickstart.yaml")
+    if name is not None:
+        m["name"] = name
+    m["vibration"] = {"gamma": gamma, "frequency": frequency}
+    m["particles"]["layers"] = [{"diameter": D, "count": layers, "species": 0}]
+    m["time"] = {"cycles": cycles}
+    m["output"] = {"snapshots_per_cycle": 4, "observables_per_cycle": 16, "checkpoint_every_cycles": 0.1, **output}
+    return m
+
+
+def write_config(tmp_path, mapping, name="config.yaml"):
+    """``mapping`` as a YAML file in ``tmp_path``; returns its path."""
+    import yaml
+
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(mapping))
+    return path

@@ -29,7 +29,7 @@ import sys
 import numpy as np
 
 from warpdem.analysis import HeightField, find_nodes, height_field_from_image
-from warpdem.analysis.pattern import analyze_field, nodes_of
+from warpdem.analysis.pattern import analyze_field
 
 D = 1e-3  # grain diameter [m]
 AMP = 1.0 * D  # pattern amplitude (peak) [m]

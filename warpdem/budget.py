@@ -9,7 +9,6 @@ The limits themselves are in :mod:`warpdem.limits`.
 
 from __future__ import annotations
 
-import math
 import os
 from dataclasses import dataclass
 

@@ -213,7 +213,7 @@ def _run(args, parser):
         config = load_config(args.config, args.set)
         out = Path(args.out) if args.out else Path("runs") / config.name
         run = Run(config, out, device=args.device, quiet=args.quiet)
-    folder = run.execute()
+    run.execute()
     print(f"run finished: {run.writer.path}")
     return 0
 

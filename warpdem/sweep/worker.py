@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .records import FINAL_STATE, LOCK, RECORD, PointLock, read_record, write_record  # noqa: F401
+from .records import FINAL_STATE, PointLock, read_record, write_record
 #: Errors that a retry cannot change: the point is recorded failed at once.
 _DETERMINISTIC = ("ConfigError", "ParticleInputError")
 
