@@ -495,3 +495,19 @@ def test_report_of_an_exported_folder(finished, tmp_path, capsys):
     assert main(["export", str(out), "--out", str(tmp_path / "exported")]) == 0
     assert main(["report", str(tmp_path / "exported")]) == 0
     assert (tmp_path / "exported" / "report" / "report.html").exists()
+
+
+def test_report_of_a_statistics_run_plots_the_energy_budget_with_sliding(tmp_path):
+    pytest.importorskip("matplotlib")
+    import h5py
+
+    mapping = quick_mapping(2, cycles=0.2)
+    mapping["statistics"] = True
+    out = tmp_path / "stats"
+    assert main(["run", str(write_config(tmp_path, mapping)), "--out", str(out), "--quiet"]) == 0
+    with h5py.File(out / "trajectory.h5md") as f:
+        slide = f["observables/statistics/cumulative_sliding_work/value"][()]
+        diss = f["observables/statistics/cumulative_dissipated_work/value"][()]
+    assert np.all(slide >= 0) and np.all(slide <= diss * (1 + 1e-9) + 1e-30)  # sliding is a part of W_diss
+    assert main(["report", str(out), "--pixels", "64"]) == 0
+    assert "energy.png" in (out / "report" / "report.md").read_text()

@@ -51,9 +51,10 @@ def _plots(run_dir: Path, out: Path, analysis: dict) -> list[tuple[str, Path]]:
             st = obs["statistics"]
             ts = st["cumulative_input_work/time"][()]
             fig, ax = plt.subplots(figsize=(7, 3.2))
-            for name in ("cumulative_input_work", "cumulative_dissipated_work", "cumulative_shear_work",
-                         "energy_residual"):
-                ax.plot(ts * 1e3, st[f"{name}/value"][()], label=name.replace("_", " "))
+            for name in ("cumulative_input_work", "cumulative_dissipated_work", "cumulative_sliding_work",
+                         "cumulative_shear_work", "energy_residual"):
+                if name in st:  # runs before the sliding series existed lack it
+                    ax.plot(ts * 1e3, st[f"{name}/value"][()], label=name.replace("_", " "))
             ax.set_xlabel("t [ms]")
             ax.set_ylabel("energy [J]")
             ax.legend(fontsize=8)
