@@ -18,7 +18,7 @@ from .contact_laws import (
 from .drive import Drive, container_acceleration
 from .errors import WALL_PENETRATION, ErrorFlags, raise_error
 from .contacts import ContactTable, contact_slot, reset_contact
-from .state import Box, Particles, Walls, minimum_image
+from .state import Box, ParticleModel, ParticleState, Walls, minimum_image
 from .stats import ContactStats, book_pair, book_wall, contact_work, rolling_work, sliding_work
 
 
@@ -122,7 +122,8 @@ def contact_release(
 
 @wp.kernel
 def body_and_wall_forces(
-    particles: Particles,
+    model: ParticleModel,
+    state: ParticleState,
     walls: Walls,
     wall_contacts: ContactTable,
     params: InteractionParams,
@@ -146,14 +147,14 @@ def body_and_wall_forces(
     i = wp.tid()
     step = clock[0]
     t = wp.float64(step) * dt
-    m = particles.mass[i]
-    r = particles.radius[i]
-    v = particles.velocity[i]
-    w = particles.angular_velocity[i]
+    m = model.mass[i]
+    r = model.radius[i]
+    v = state.velocity[i]
+    w = state.angular_velocity[i]
     frame = wp.vec3d(wp.float64(0.0), wp.float64(0.0), -container_acceleration(drive, t))
     f = m * (gravity + frame) - (damping_rate * m) * v
-    tq = -(damping_rate / particles.inv_inertia[i]) * w
-    x = particles.position[i]
+    tq = -(damping_rate / model.inv_inertia[i]) * w
+    x = state.position[i]
     for wall in range(wall_contacts.capacity):
         slot = contact_slot(wall_contacts, i, wall)
         if walls.enabled[wall] == 0:
@@ -164,7 +165,7 @@ def body_and_wall_forces(
         if S <= wp.float64(0.0):
             if wall_contacts.overlap[slot] != wp.float64(0.0):
                 diss, shear, slide, roll = contact_release(
-                    wall_contacts, slot, S, n, vc, w, params.tangential_ratio * particles.wall_stiffness[i],
+                    wall_contacts, slot, S, n, vc, w, params.tangential_ratio * model.wall_stiffness[i],
                     history_dt,
                 )
                 if stats.enabled != 0:
@@ -174,7 +175,7 @@ def body_and_wall_forces(
             raise_error(errors, WALL_PENETRATION, i, step, S / r)
         began = wall_contacts.overlap[slot] == wp.float64(0.0)
         F, ft, mr, diss, shear, slide, roll = contact_update(
-            wall_contacts, slot, S, n, vc, w, particles.wall_stiffness[i], m, r, params, history_dt
+            wall_contacts, slot, S, n, vc, w, model.wall_stiffness[i], m, r, params, history_dt
         )
         if stats.enabled != 0:
             book_wall(stats, i, diss, shear, slide, roll)
@@ -182,13 +183,14 @@ def body_and_wall_forces(
                 stats.wall_collisions[i] = stats.wall_collisions[i] + 1
         f = f + F
         tq = tq + wp.cross(-r * n, ft) + mr
-    particles.force[i] = f
-    particles.torque[i] = tq
+    state.force[i] = f
+    state.torque[i] = tq
 
 
 @wp.kernel
 def pair_forces(
-    particles: Particles,
+    model: ParticleModel,
+    state: ParticleState,
     box: Box,
     contacts: ContactTable,
     params: InteractionParams,
@@ -197,27 +199,27 @@ def pair_forces(
 ):
     """Particle-particle contacts over the half neighbour list; adds to force and torque."""
     i = wp.tid()
-    xi = particles.position[i]
-    vi = particles.velocity[i]
-    wi = particles.angular_velocity[i]
-    ri = particles.radius[i]
-    ki = particles.stiffness[i]
-    mi = particles.mass[i]
+    xi = state.position[i]
+    vi = state.velocity[i]
+    wi = state.angular_velocity[i]
+    ri = model.radius[i]
+    ki = model.stiffness[i]
+    mi = model.mass[i]
     fi = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
     ti = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
     for k in range(contacts.count[i]):
         slot = contact_slot(contacts, i, k)
         j = contacts.partner[slot]
-        rj = particles.radius[j]
-        dx = minimum_image(xi - particles.position[j], box)
+        rj = model.radius[j]
+        dx = minimum_image(xi - state.position[j], box)
         dist = wp.length(dx)
         S = ri + rj - dist
         if S <= wp.float64(0.0):
             if contacts.overlap[slot] != wp.float64(0.0):
                 n_open = dx / dist
-                wj_open = particles.angular_velocity[j]
-                vc_open = (vi + wp.cross(wi, -ri * n_open)) - (particles.velocity[j] + wp.cross(wj_open, rj * n_open))
-                kj_open = particles.stiffness[j]
+                wj_open = state.angular_velocity[j]
+                vc_open = (vi + wp.cross(wi, -ri * n_open)) - (state.velocity[j] + wp.cross(wj_open, rj * n_open))
+                kj_open = model.stiffness[j]
                 kt_open = params.tangential_ratio * (ki * kj_open / (ki + kj_open))
                 diss, shear, slide, roll = contact_release(
                     contacts, slot, S, n_open, vc_open, wi - wj_open, kt_open, dt
@@ -226,12 +228,12 @@ def pair_forces(
                     book_pair(stats, i, j, diss, shear, slide, roll)
             continue
         n = dx / dist
-        kj = particles.stiffness[j]
-        mj = particles.mass[j]
+        kj = model.stiffness[j]
+        mj = model.mass[j]
         k_load = ki * kj / (ki + kj)
         m_eff = mi * mj / (mi + mj)
-        wj = particles.angular_velocity[j]
-        vc = (vi + wp.cross(wi, -ri * n)) - (particles.velocity[j] + wp.cross(wj, rj * n))
+        wj = state.angular_velocity[j]
+        vc = (vi + wp.cross(wi, -ri * n)) - (state.velocity[j] + wp.cross(wj, rj * n))
         began = contacts.overlap[slot] == wp.float64(0.0)
         F, ft, mr, diss, shear, slide, roll = contact_update(
             contacts, slot, S, n, vc, wi - wj, k_load, m_eff, ri * rj / (ri + rj), params, dt
@@ -239,26 +241,27 @@ def pair_forces(
         if stats.enabled != 0:
             book_pair(stats, i, j, diss, shear, slide, roll)
             if began:
-                c = i * stats.species_count + particles.species[j]
+                c = i * stats.species_count + model.species[j]
                 stats.pair_collisions[c] = stats.pair_collisions[c] + 1
         fi = fi + F
         ti = ti + wp.cross(-ri * n, ft) + mr
-        wp.atomic_add(particles.force, j, -F)
-        wp.atomic_add(particles.torque, j, wp.cross(-rj * n, ft) - mr)
-    wp.atomic_add(particles.force, i, fi)
-    wp.atomic_add(particles.torque, i, ti)
+        wp.atomic_add(state.force, j, -F)
+        wp.atomic_add(state.torque, j, wp.cross(-rj * n, ft) - mr)
+    wp.atomic_add(state.force, i, fi)
+    wp.atomic_add(state.torque, i, ti)
 
 
-def compute(*, particles, walls, box, pair_table, wall_table, pair_params, wall_params, drive, gravity,
+def compute(*, model, state, walls, box, pair_table, wall_table, pair_params, wall_params, drive, gravity,
             damping_rate, dt, history_dt, clock, penetration_limit, errors, stats, device):
     """Launch one force evaluation: body forces and walls (which initialise force and torque), then pairs.
 
-    ``dt`` [s] places the drive at t = clock dt; ``history_dt`` [s] is the time over which the
-    contact histories advance (dt in a step, 0 for the initial evaluation); ``damping_rate``
-    [1/s] the settling drag; ``penetration_limit`` in radii.
+    ``model`` / ``state``: ParticleModel and ParticleState; ``dt`` [s] places the drive at
+    t = clock dt; ``history_dt`` [s] is the time over which the contact histories advance (dt in
+    a step, 0 for the initial evaluation); ``damping_rate`` [1/s] the settling drag;
+    ``penetration_limit`` in radii.
     """
-    n = particles.position.shape[0]
+    n = state.position.shape[0]
     wp.launch(body_and_wall_forces, n, device=device, inputs=[
-        particles, walls, wall_table, wall_params, drive, gravity, damping_rate, dt, history_dt, clock,
+        model, state, walls, wall_table, wall_params, drive, gravity, damping_rate, dt, history_dt, clock,
         penetration_limit, errors, stats])
-    wp.launch(pair_forces, n, device=device, inputs=[particles, box, pair_table, pair_params, history_dt, stats])
+    wp.launch(pair_forces, n, device=device, inputs=[model, state, box, pair_table, pair_params, history_dt, stats])

@@ -9,27 +9,28 @@ import warp as wp
 
 from .drive import Drive, container_acceleration
 from .errors import NONFINITE, RUNAWAY_SPEED, ErrorFlags, raise_error
-from .state import Particles
+from .state import ParticleModel, ParticleState
 from .stats import ContactStats
 
 
 @wp.kernel
 def kick_drift(
-    particles: Particles, dt: wp.float64, drive: Drive, clock: wp.array(dtype=wp.int64), stats: ContactStats
+    model: ParticleModel, state: ParticleState, dt: wp.float64, drive: Drive, clock: wp.array(dtype=wp.int64),
+    stats: ContactStats,
 ):
     """First half kick and drift; books the inertial-force work 1/2 (F(t) + F(t+dt)) . dx."""
     i = wp.tid()
     half = wp.float64(0.5) * dt
-    v = particles.velocity[i] + (half * particles.inv_mass[i]) * particles.force[i]
-    particles.velocity[i] = v
-    particles.angular_velocity[i] = (
-        particles.angular_velocity[i] + (half * particles.inv_inertia[i]) * particles.torque[i]
+    v = state.velocity[i] + (half * model.inv_mass[i]) * state.force[i]
+    state.velocity[i] = v
+    state.angular_velocity[i] = (
+        state.angular_velocity[i] + (half * model.inv_inertia[i]) * state.torque[i]
     )
-    particles.position[i] = particles.position[i] + dt * v
+    state.position[i] = state.position[i] + dt * v
     if stats.enabled != 0:
         t = wp.float64(clock[0]) * dt
         a_sum = container_acceleration(drive, t) + container_acceleration(drive, t + dt)
-        stats.input_work[i] = stats.input_work[i] - wp.float64(0.5) * particles.mass[i] * a_sum * dt * v[2]
+        stats.input_work[i] = stats.input_work[i] - wp.float64(0.5) * model.mass[i] * a_sum * dt * v[2]
 
 
 @wp.kernel
@@ -39,7 +40,8 @@ def advance_clock(clock: wp.array(dtype=wp.int64)):
 
 @wp.kernel
 def kick(
-    particles: Particles,
+    model: ParticleModel,
+    state: ParticleState,
     dt: wp.float64,
     speed_limit: wp.float64,
     clock: wp.array(dtype=wp.int64),
@@ -48,11 +50,11 @@ def kick(
     """Second half kick; flags non-finite state and speeds above speed_limit [m/s]."""
     i = wp.tid()
     half = wp.float64(0.5) * dt
-    v = particles.velocity[i] + (half * particles.inv_mass[i]) * particles.force[i]
-    w = particles.angular_velocity[i] + (half * particles.inv_inertia[i]) * particles.torque[i]
-    particles.velocity[i] = v
-    particles.angular_velocity[i] = w
-    x = particles.position[i]
+    v = state.velocity[i] + (half * model.inv_mass[i]) * state.force[i]
+    w = state.angular_velocity[i] + (half * model.inv_inertia[i]) * state.torque[i]
+    state.velocity[i] = v
+    state.angular_velocity[i] = w
+    x = state.position[i]
     check = wp.dot(v, v) + wp.dot(w, w) + wp.dot(x, x)
     if not wp.isfinite(check):
         raise_error(errors, NONFINITE, i, clock[0], wp.float64(0.0))

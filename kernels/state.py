@@ -8,14 +8,9 @@ import warp as wp
 
 
 @wp.struct
-class Particles:
-    """Per-particle arrays, shape (N,) each."""
+class ParticleModel:
+    """What a particle is (fixed during a run), per particle, shape (N,) each."""
 
-    position: wp.array(dtype=wp.vec3d)  # container frame, unwrapped on periodic axes [m]
-    velocity: wp.array(dtype=wp.vec3d)  # relative to the container [m/s]
-    angular_velocity: wp.array(dtype=wp.vec3d)  # [rad/s]
-    force: wp.array(dtype=wp.vec3d)  # total force of the current step [N]
-    torque: wp.array(dtype=wp.vec3d)  # total torque about the centre [N m]
     radius: wp.array(dtype=wp.float64)  # [m]
     mass: wp.array(dtype=wp.float64)  # [kg]
     inv_mass: wp.array(dtype=wp.float64)  # [1/kg]
@@ -23,6 +18,17 @@ class Particles:
     stiffness: wp.array(dtype=wp.float64)  # K_i = E_i d_i (paper Eq. 11a) [N/m]
     wall_stiffness: wp.array(dtype=wp.float64)  # K_l against a wall, 1/K = 1/K_i + 1/(E_w d_i) [N/m]
     species: wp.array(dtype=wp.int32)
+
+
+@wp.struct
+class ParticleState:
+    """Where a particle is and how it moves (evolves every step), per particle, shape (N,) each."""
+
+    position: wp.array(dtype=wp.vec3d)  # container frame, unwrapped on periodic axes [m]
+    velocity: wp.array(dtype=wp.vec3d)  # relative to the container [m/s]
+    angular_velocity: wp.array(dtype=wp.vec3d)  # [rad/s]
+    force: wp.array(dtype=wp.vec3d)  # total force of the current step [N]
+    torque: wp.array(dtype=wp.vec3d)  # total torque about the centre [N m]
 
 
 @wp.struct

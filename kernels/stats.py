@@ -26,7 +26,7 @@ import warp as wp
 
 from .contact_laws import InteractionParams, stored_energy
 from .contacts import ContactTable, contact_slot
-from .state import Particles
+from .state import ParticleModel
 
 
 @wp.struct
@@ -113,7 +113,7 @@ def book_wall(
 
 @wp.kernel
 def open_contact_energy(
-    particles: Particles,
+    model: ParticleModel,
     contacts: ContactTable,
     wall_contacts: ContactTable,
     pp: InteractionParams,
@@ -126,16 +126,16 @@ def open_contact_energy(
     i = wp.tid()
     e = wp.float64(0.0)
     zero = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
-    ki = particles.stiffness[i]
-    ri = particles.radius[i]
+    ki = model.stiffness[i]
+    ri = model.radius[i]
     n_pairs = wp.int32(0)
     for k in range(contacts.count[i]):
         slot = contact_slot(contacts, i, k)
         S = contacts.overlap[slot]
         if S > wp.float64(0.0):
             j = contacts.partner[slot]
-            kj = particles.stiffness[j]
-            rj = particles.radius[j]
+            kj = model.stiffness[j]
+            rj = model.radius[j]
             mr = zero
             if contacts.rolling != 0:
                 mr = contacts.rolling_torque[slot]
@@ -151,7 +151,7 @@ def open_contact_energy(
             if wall_contacts.rolling != 0:
                 mr = wall_contacts.rolling_torque[slot]
             e += stored_energy(pw, S, wall_contacts.normal_force[slot], wall_contacts.tangential_force[slot], mr,
-                               particles.wall_stiffness[i], ri)
+                               model.wall_stiffness[i], ri)
             n_walls += 1
     energy[i] = e
     open_pairs[i] = n_pairs

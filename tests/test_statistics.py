@@ -47,7 +47,7 @@ def test_head_on_dissipation_equals_kinetic_energy_lost_over_onset_phases(e):
 def test_sliding_impact_shear_work_equals_tangential_and_rotational_loss():
     e = 0.9
     sim = _pair(e, friction=(0.5, 0.45), tangential=1.0)  # v_t/v_n = 5: slides throughout
-    m = sim.particles.mass.numpy()
+    m = sim.model.mass.numpy()
     mu = m[0] * m[1] / m.sum()
     ke0 = _ke(sim)
     sim.step(400)
@@ -82,7 +82,7 @@ def test_wall_collisions_are_counted_exactly_and_chatter_counts_each_closing():
     closings, was_open = 0, False
     for _ in range(20_000):  # counted from the position (floor overlap r - z > 0), not the kernel's table
         sim.step(1)
-        now = bool(0.5 * D - sim.particles.position.numpy()[0, 2] > 0)
+        now = bool(0.5 * D - sim.particle_state.position.numpy()[0, 2] > 0)
         closings += int(now and not was_open)
         was_open = now
     assert closings >= 3, "the sphere must bounce several times"
@@ -114,7 +114,7 @@ def test_vibrated_layer_energy_balance_closes_and_series_add_up(case):
     per_cycle = 16
     stored0 = sim.stored_elastic_energy()
     steps = int(sim.config.vibration.period / sim.dt / per_cycle)
-    counts = np.bincount(sim.particles.species.numpy())
+    counts = np.bincount(sim.model.species.numpy())
     for _ in range(3 * per_cycle):
         sim.step(steps)
         s = recorder.record()

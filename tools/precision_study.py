@@ -34,16 +34,16 @@ def energy(sim):
 def run(variant, path, steps=10_000):
     sim = warpdem.Simulation(CFG, device="cpu")
     load_checkpoint(sim, path)
-    weight = float(sim.particles.mass.numpy().sum() * 9.81)
+    weight = float(sim.model.mass.numpy().sum() * 9.81)
     e0, reservoir = energy(sim), sum(sim.kinetic_energy()) + sim.stored_elastic_energy()
     floor, worst = [], 0.0
     for k in range(steps):
         sim.step(1)
         if variant == "positions":
-            f32(sim.particles.position)
+            f32(sim.particle_state.position)
         elif variant == "velocities":
-            f32(sim.particles.velocity)
-            f32(sim.particles.angular_velocity)
+            f32(sim.particle_state.velocity)
+            f32(sim.particle_state.angular_velocity)
         elif variant == "history":
             for arr in (sim.contacts.pairs.normal_force, sim.contacts.pairs.tangential_force,
                         sim.contacts.walls.normal_force, sim.contacts.walls.tangential_force):

@@ -40,7 +40,7 @@ class CheckpointError(WarpdemError):
 
 
 def _arrays(sim):
-    p = sim.particles
+    p = sim.particle_state  # the model (radii, masses, species) follows from the config and particles
     nl = sim.neighbors
     out = {
         "position": p.position, "velocity": p.velocity, "angular_velocity": p.angular_velocity,

@@ -206,10 +206,10 @@ class Observables(Operation):
     def act(self, run):
         sim = run.sim
         if self._mass is None:
-            self._mass = sim.particles.mass.numpy()
+            self._mass = sim.model.mass.numpy()
         trans, rot = sim.kinetic_energy()
-        z = sim.particles.position.numpy()[:, 2]
-        radius = sim.particles.radius.numpy()
+        z = sim.particle_state.position.numpy()[:, 2]
+        radius = sim.model.radius.numpy()
         row = {
             "container_displacement": float(run.config.vibration.displacement(sim.time)),
             "drive_phase": run.phase(),

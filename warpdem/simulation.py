@@ -36,7 +36,7 @@ from .kernels.contact_laws import InteractionParams
 from .kernels.drive import Drive
 from .kernels.errors import ErrorFlags
 from .kernels.state import Box as BoxStruct
-from .kernels.state import Particles, Walls
+from .kernels.state import ParticleModel, ParticleState, Walls
 from .materials import (
     NORMAL_MODELS,
     automatic_time_step,
@@ -103,7 +103,7 @@ class Simulation:
         self._no_stats = disabled_stats(self.device)
         self.statistics = None
         if statistics:
-            self.statistics = Statistics(self, species_count=int(self.particles.species.numpy().max()) + 1)
+            self.statistics = Statistics(self, species_count=int(self.model.species.numpy().max()) + 1)
             self.statistics.reset()
 
     @classmethod
@@ -159,22 +159,25 @@ class Simulation:
         mass = sphere_mass(diameters, cfg.particle_material.density)
         inertia = 0.4 * mass * radius**2
 
-        p = Particles()
-        p.position = wp.array(positions, dtype=wp.vec3d, device=dev)
-        p.velocity = wp.array(velocities, dtype=wp.vec3d, device=dev)
-        p.angular_velocity = wp.array(angular_velocities, dtype=wp.vec3d, device=dev)
-        p.force = wp.zeros(n, dtype=wp.vec3d, device=dev)
-        p.torque = wp.zeros(n, dtype=wp.vec3d, device=dev)
-        p.radius = wp.array(radius, dtype=wp.float64, device=dev)
-        p.mass = wp.array(mass, dtype=wp.float64, device=dev)
-        p.inv_mass = wp.array(1.0 / mass, dtype=wp.float64, device=dev)
-        p.inv_inertia = wp.array(1.0 / inertia, dtype=wp.float64, device=dev)
-        p.stiffness = wp.array(particle_stiffness(diameters, cfg.particle_material), dtype=wp.float64, device=dev)
-        p.wall_stiffness = wp.array(
+        model = ParticleModel()  # what the particles are (fixed during the run)
+        model.radius = wp.array(radius, dtype=wp.float64, device=dev)
+        model.mass = wp.array(mass, dtype=wp.float64, device=dev)
+        model.inv_mass = wp.array(1.0 / mass, dtype=wp.float64, device=dev)
+        model.inv_inertia = wp.array(1.0 / inertia, dtype=wp.float64, device=dev)
+        model.stiffness = wp.array(particle_stiffness(diameters, cfg.particle_material), dtype=wp.float64,
+                                   device=dev)
+        model.wall_stiffness = wp.array(
             wall_loading_stiffness(diameters, cfg.particle_material, cfg.wall_material), dtype=wp.float64, device=dev
         )
-        p.species = wp.array(species, dtype=wp.int32, device=dev)
-        self.particles = p
+        model.species = wp.array(species, dtype=wp.int32, device=dev)
+        self.model = model
+        state = ParticleState()  # how they move (every step)
+        state.position = wp.array(positions, dtype=wp.vec3d, device=dev)
+        state.velocity = wp.array(velocities, dtype=wp.vec3d, device=dev)
+        state.angular_velocity = wp.array(angular_velocities, dtype=wp.vec3d, device=dev)
+        state.force = wp.zeros(n, dtype=wp.vec3d, device=dev)
+        state.torque = wp.zeros(n, dtype=wp.vec3d, device=dev)
+        self.particle_state = state
 
         box = BoxStruct()
         box.lengths = wp.vec3d(*cfg.box.lengths)
@@ -227,7 +230,7 @@ class Simulation:
         self.contacts = Contacts(n, capacity, dev, pair_rolling=cfg.particle_particle.has_rolling_resistance,
                                  wall_rolling=cfg.particle_wall.has_rolling_resistance)
         self.neighbors = NeighborList(
-            p.radius, box, skin=self.skin, contacts=self.contacts, errors=errors, clock=self.clock, device=dev,
+            model.radius, box, skin=self.skin, contacts=self.contacts, errors=errors, clock=self.clock, device=dev,
             bucket_capacity=cfg.neighbors.bucket_capacity,
         )
         check_periodic_width(cfg, float(np.max(diameters)), self.skin)
@@ -237,21 +240,21 @@ class Simulation:
     # ------------------------------------------------------------ the step
     def _compute_forces(self, history_dt, drive=None, damping_rate=0.0, stats=None):
         """Neighbour-list update, then every force of t = clock dt; the history advances by ``history_dt``."""
-        self.neighbors.update(self.particles.position)
+        self.neighbors.update(self.particle_state.position)
         kf.compute(
-            particles=self.particles, walls=self._walls, box=self._box, pair_table=self.contacts.pairs,
-            wall_table=self.contacts.walls, pair_params=self._pp, wall_params=self._pw,
+            model=self.model, state=self.particle_state, walls=self._walls, box=self._box,
+            pair_table=self.contacts.pairs, wall_table=self.contacts.walls, pair_params=self._pp, wall_params=self._pw,
             drive=drive or self._drive, gravity=self._gravity, damping_rate=damping_rate, dt=self.dt,
             history_dt=history_dt, clock=self.clock, penetration_limit=self.config.guard.penetration_limit,
             errors=self._errors, stats=stats, device=self.device,
         )
 
     def _launch_step(self, drive, damping_rate, stats):
-        p = self.particles
-        wp.launch(ki.kick_drift, self.n, inputs=[p, self.dt, drive, self.clock, stats], device=self.device)
+        m, st = self.model, self.particle_state
+        wp.launch(ki.kick_drift, self.n, inputs=[m, st, self.dt, drive, self.clock, stats], device=self.device)
         wp.launch(ki.advance_clock, 1, inputs=[self.clock], device=self.device)
         self._compute_forces(self.dt, drive, damping_rate, stats)
-        wp.launch(ki.kick, self.n, inputs=[p, self.dt, self.config.guard.speed_limit, self.clock, self._errors],
+        wp.launch(ki.kick, self.n, inputs=[m, st, self.dt, self.config.guard.speed_limit, self.clock, self._errors],
                   device=self.device)
 
     def _advance(self, steps, drive, damping_rate, key, stats):
@@ -410,7 +413,7 @@ class Simulation:
         ``velocity`` [m/s] relative to the container, ``angular_velocity`` [rad/s],
         ``diameter`` [m], ``species``, ``force`` [N], ``torque`` [N m].
         """
-        p = self.particles
+        m, p = self.model, self.particle_state
         unwrapped = p.position.numpy().copy()
         wrapped = unwrapped.copy()
         for axis in range(2):
@@ -422,8 +425,8 @@ class Simulation:
             "position_unwrapped": unwrapped,
             "velocity": p.velocity.numpy().copy(),
             "angular_velocity": p.angular_velocity.numpy().copy(),
-            "diameter": 2.0 * p.radius.numpy(),
-            "species": p.species.numpy().copy(),
+            "diameter": 2.0 * m.radius.numpy(),
+            "species": m.species.numpy().copy(),
             "force": p.force.numpy().copy(),
             "torque": p.torque.numpy().copy(),
         }
@@ -438,17 +441,17 @@ class Simulation:
 
     def kinetic_energy(self) -> tuple[float, float]:
         """(translational, rotational) kinetic energy [J] in the container frame."""
-        p = self.particles
-        m = p.mass.numpy()
+        p = self.particle_state
+        m = self.model.mass.numpy()
         v = p.velocity.numpy()
         w = p.angular_velocity.numpy()
-        inertia = 1.0 / p.inv_inertia.numpy()
+        inertia = 1.0 / self.model.inv_inertia.numpy()
         return 0.5 * float(np.sum(m * np.sum(v * v, axis=1))), 0.5 * float(np.sum(inertia * np.sum(w * w, axis=1)))
 
     def potential_energy(self) -> float:
         """Gravitational potential energy sum m g z [J] (container frame, floor at z = 0)."""
-        z = self.particles.position.numpy()[:, 2]
-        return float(np.sum(self.particles.mass.numpy() * self.config.gravity * z))
+        z = self.particle_state.position.numpy()[:, 2]
+        return float(np.sum(self.model.mass.numpy() * self.config.gravity * z))
 
     def open_contacts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Per particle: stored elastic energy of the contacts it owns [J], open pair contacts it
@@ -459,7 +462,7 @@ class Simulation:
                                   wp.zeros(self.n, dtype=wp.int32, device=self.device))
         energy, pairs, walls = self._open_buffers
         wp.launch(kstats.open_contact_energy, self.n,
-                  inputs=[self.particles, self.contacts.pairs, self.contacts.walls, self._pp, self._pw,
+                  inputs=[self.model, self.contacts.pairs, self.contacts.walls, self._pp, self._pw,
                           energy, pairs, walls], device=self.device)
         return energy.numpy(), pairs.numpy(), walls.numpy()
 

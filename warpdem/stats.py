@@ -160,7 +160,7 @@ class Statistics:
         s.pair_collisions = wp.zeros(n * self.species_count, dtype=wp.int32, device=dev)
         s.wall_collisions = wp.zeros(n, dtype=wp.int32, device=dev)
         self.record = s
-        self._species = sim.particles.species.numpy()
+        self._species = sim.model.species.numpy()
         self._last_time = sim.time
         self.cumulative_dissipated = 0.0
         self.cumulative_shear = 0.0
