@@ -76,7 +76,8 @@ def test_imports_go_one_way():
 
 def test_the_graph_is_real():
     """The checker sees the imports it should (so that the cycle test can fail)."""
-    assert "warpdem.kernels.forces" in GRAPH["warpdem.simulation"]
+    assert "warpdem.kernels.forces" in GRAPH["warpdem.integrator"]
+    assert "warpdem.integrator" in GRAPH["warpdem.simulation"]
     assert "warpdem.contacts" in GRAPH["warpdem.simulation"]
     assert cycles({"a": {"b"}, "b": {"a"}}) == [["a", "b", "a"]]
 

@@ -9,7 +9,8 @@ One step (velocity Verlet, see docs/model.md):
 5. second half kick, blow-up checks.
 
 Everything is preallocated and the time lives on the device, so on CUDA the step is
-captured once in a graph and replayed. Device error flags are read every
+captured once in a graph and replayed (:class:`~warpdem.integrator.Integrator`, which owns the
+launchers and the graph cache; the Simulation builds the parts and is the public facade). Device error flags are read every
 ``guard.check_interval`` steps; a raised flag stops the run with a SimulationError.
 """
 
@@ -29,8 +30,6 @@ from .budget import state_bytes
 from .limits import check_periodic_width, check_table_size
 from .errors import ContactCapacityError, ParticleInputError, SimulationError
 from .kernels import errors as kerr
-from .kernels import forces as kf
-from .kernels import integrate as ki
 from .kernels import stats as kstats
 from .kernels.contact_laws import InteractionParams
 from .kernels.drive import Drive
@@ -46,6 +45,7 @@ from .materials import (
     wall_loading_stiffness,
 )
 from .contacts import Contacts
+from .integrator import Integrator
 from .neighbors import NeighborList, estimate_capacity
 from .stats import Statistics, disabled_stats
 from .validation import validate_particles
@@ -93,8 +93,7 @@ class Simulation:
             from .layers import particles_from_config
 
             _particles = particles_from_config(self.config)
-        self._use_graph = bool(use_graph) and self.device.is_cuda
-        self._graphs = {}
+        self._use_graph = bool(use_graph)
         self._valid = True
         self._step = 0
         self._open_buffers = None
@@ -234,64 +233,26 @@ class Simulation:
             bucket_capacity=cfg.neighbors.bucket_capacity,
         )
         check_periodic_width(cfg, float(np.max(diameters)), self.skin)
-        self._compute_forces(history_dt=0.0, stats=disabled_stats(dev))
+        self.integrator = Integrator(
+            model=self.model, state=self.particle_state, contacts=self.contacts, neighbors=self.neighbors,
+            walls=walls, box=box, pair_params=self._pp, wall_params=self._pw, gravity=self._gravity,
+            clock=self.clock, errors=errors, dt=self.dt, speed_limit=cfg.guard.speed_limit,
+            penetration_limit=cfg.guard.penetration_limit, device=dev, use_graph=self._use_graph,
+        )
+        # the forces of t = 0 (velocity Verlet needs them); no history increment
+        self.integrator.compute_forces(drive=self._drive, history_dt=0.0, stats=disabled_stats(dev))
         self._check_errors()
 
     # ------------------------------------------------------------ the step
-    def _compute_forces(self, history_dt, drive=None, damping_rate=0.0, stats=None):
-        """Neighbour-list update, then every force of t = clock dt; the history advances by ``history_dt``."""
-        self.neighbors.update(self.particle_state.position)
-        kf.compute(
-            model=self.model, state=self.particle_state, walls=self._walls, box=self._box,
-            pair_table=self.contacts.pairs, wall_table=self.contacts.walls, pair_params=self._pp, wall_params=self._pw,
-            drive=drive or self._drive, gravity=self._gravity, damping_rate=damping_rate, dt=self.dt,
-            history_dt=history_dt, clock=self.clock, penetration_limit=self.config.guard.penetration_limit,
-            errors=self._errors, stats=stats, device=self.device,
-        )
-
-    def _launch_step(self, drive, damping_rate, stats):
-        m, st = self.model, self.particle_state
-        wp.launch(ki.kick_drift, self.n, inputs=[m, st, self.dt, drive, self.clock, stats], device=self.device)
-        wp.launch(ki.advance_clock, 1, inputs=[self.clock], device=self.device)
-        self._compute_forces(self.dt, drive, damping_rate, stats)
-        wp.launch(ki.kick, self.n, inputs=[m, st, self.dt, self.config.guard.speed_limit, self.clock, self._errors],
-                  device=self.device)
-
-    def _advance(self, steps, drive, damping_rate, key, stats):
+    def _advance(self, steps, drive, damping_rate, mode, stats):
         if not self._valid:
             raise SimulationError("this simulation stopped on an error earlier; its state is invalid")
-        interval = self.config.guard.check_interval
-        graph, ran = self._graph_for(key, drive, damping_rate, stats) if self._use_graph and steps else (None, 0)
-        done = 0
-        while done < steps:
-            chunk = min(interval, steps - done)
-            for _ in range(chunk - ran):
-                if graph is not None:
-                    wp.capture_launch(graph)
-                else:
-                    self._launch_step(drive, damping_rate, stats)
-            ran = 0
-            done += chunk
-            self._step += chunk
-            self._check_errors()
+        self.integrator.advance(steps, drive=drive, damping_rate=damping_rate, stats=stats, mode=mode,
+                                chunk=self.config.guard.check_interval, after_chunk=self._after_chunk)
 
-    def _graph_for(self, key, drive, damping_rate, stats):
-        """(captured step for this mode or None if capture fails here, steps it already ran: 0 or 1)."""
-        graph = self._graphs.get(key)
-        if graph is not None:
-            return graph, 0
-        try:
-            # modules are loaded before capturing (Warp's default), none compiles inside the capture
-            with wp.ScopedCapture(device=self.device) as capture:
-                self._launch_step(drive, damping_rate, stats)
-            wp.capture_launch(capture.graph)  # instantiate (and run) once: this is where it can fail
-        except Exception as exc:  # noqa: BLE001 - any capture failure falls back to plain launches
-            log.warning("CUDA graph capture failed (%s); falling back to kernel-by-kernel launches", exc)
-            self._use_graph = False
-            # the failed launch ran nothing; the capture itself launched nothing either
-            return None, 0
-        self._graphs[key] = capture.graph
-        return capture.graph, 1  # instantiating it ran one step
+    def _after_chunk(self, steps):
+        self._step += steps
+        self._check_errors()
 
     def step(self, n: int = 1):
         """Advance n time steps of the vibrated container."""
@@ -394,7 +355,7 @@ class Simulation:
     @property
     def uses_graph(self) -> bool:
         """Whether steps replay a captured CUDA graph (False on the CPU or after a capture failure)."""
-        return self._use_graph
+        return self.integrator.uses_graph
 
     @property
     def time(self) -> float:
