@@ -22,8 +22,8 @@ def mapping(gamma=2.5, cycles=0.3, name="case"):
 
 @pytest.fixture(scope="module")
 def two_cases():
-    a = warpdem.run_case(mapping(gamma=2.0, name="a"), device="cpu")
-    b = warpdem.run_case(mapping(gamma=3.5, name="b"), device="cpu")
+    a = warpdem.run_case(mapping(gamma=2.0, cycles=1.2, name="a"), device="cpu")  # one flight and landing
+    b = warpdem.run_case(mapping(gamma=3.5, cycles=1.2, name="b"), device="cpu")
     return a, b
 
 
@@ -45,9 +45,10 @@ def test_in_memory_results_hold_frames_observables_and_state(two_cases):
     a, _ = two_cases
     n = len(a.state["diameter"])
     assert n == 162 and a.steps == a.observables["step"][-1]
-    # frames: the initial state plus 4 phases a cycle for 0.3 cycles (phases 0, 0.25), plus landings
+    # frames: the initial state plus 4 phases a cycle for 1.2 cycles (0.25, 0.5, 0.75, 1), plus landings
     kinds = np.array(a.frames.kind)
-    assert np.count_nonzero(kinds == 0) == 2 and len(a.frames.positions) == len(kinds)
+    assert np.count_nonzero(kinds == 0) == 5 and len(a.frames.positions) == len(kinds)
+    assert len(a.landings) == np.count_nonzero(kinds == 1) >= 1, "the layer took off and landed"
     assert a.frames.positions[0].shape == (n, 3)
     np.testing.assert_array_equal(a.frames.positions[-1] if a.frames.step[-1] == a.steps else a.state["position"],
                                   a.state["position"])
@@ -55,7 +56,18 @@ def test_in_memory_results_hold_frames_observables_and_state(two_cases):
 
 def test_in_memory_run_equals_the_folder_run(tmp_path, two_cases):
     a, _ = two_cases
-    folder = warpdem.run_case(mapping(gamma=2.0, name="a"), device="cpu", run_dir=tmp_path / "a")
+    folder = warpdem.run_case(mapping(gamma=2.0, cycles=1.2, name="a"), device="cpu", run_dir=tmp_path / "a")
+    # the analysis summary: from the frames in memory, or from the folder's analysis/ (same numbers
+    # up to the float32 frames of the trajectory file)
+    assert a.summary is not None and folder.summary is not None and (tmp_path / "a" / "analysis").is_dir()
+    assert a.summary["count"] == folder.summary["count"] == int(np.count_nonzero(np.array(a.frames.kind) == 1)) >= 1
+    assert a.summary["labels"] == folder.summary["labels"]
+    for name, value in a.summary["median"].items():
+        other = folder.summary["median"][name]
+        if value is None or other is None or not np.isfinite(value):
+            assert (other is None or not np.isfinite(other)) == (value is None or not np.isfinite(value)), name
+        else:
+            assert other == pytest.approx(value, rel=1e-4, abs=1e-9), name
     assert folder.frames is None and folder.run_dir == tmp_path / "a"
     for key, values in a.observables.items():
         np.testing.assert_array_equal(folder.observables[key], values)  # bitwise, CPU

@@ -132,7 +132,9 @@ class RunResult:
     observables: name -> array, with "step" and "time" (operations.OBSERVABLE_UNITS);
     landings: [{"step", "time" [s], "phase"}]; statistics: name -> array (warpdem.stats units) or
     None; frames: the frames (in memory runs only, else None: read them from run_dir);
-    state: Simulation.state() at the end; log: the run's log lines.
+    state: Simulation.state() at the end; log: the run's log lines; summary: the pattern
+    analysis of the landings (warpdem.analysis.run.analyze_frames; ``run_case(analyze=True)``),
+    else None.
     """
 
     config: SimulationConfig
@@ -145,6 +147,7 @@ class RunResult:
     state: dict
     run_dir: Path | None
     log: list
+    summary: dict | None = None
 
 
 class _ListHandler(logging.Handler):
@@ -403,12 +406,38 @@ class Run:
         self.writer.publish(published)
 
 
-def run_case(config, *, device=None, run_dir=None, operations=None, quiet=True) -> RunResult:
+def run_case(config, *, device=None, run_dir=None, operations=None, quiet=True, analyze=True) -> RunResult:
     """Run a config (SimulationConfig or mapping) to the end of its run length; returns a RunResult.
 
-    ``run_dir=None`` (default) runs in memory; a folder gives the run folder of ``warpdem run``.
+    ``run_dir=None`` (default) runs in memory; a folder gives the run folder of ``warpdem run``
+    (and, with ``analyze``, its analysis/ folder). ``analyze``: put the pattern analysis of the
+    landing frames in ``RunResult.summary`` (docs/analysis.md).
     """
-    return Run(config, run_dir, device=device, quiet=quiet, operations=operations).execute()
+    result = Run(config, run_dir, device=device, quiet=quiet, operations=operations).execute()
+    if analyze:
+        result.summary = _analyze(result)
+    return result
+
+
+def _analyze(result: RunResult) -> dict:
+    import json
+
+    from .analysis.run import analyze_frames, analyze_run
+
+    if result.run_dir is not None:
+        return json.loads((analyze_run(result.run_dir) / "summary.json").read_text())
+    cfg, frames = result.config, result.frames
+    info = {"diameter": result.state["diameter"], "species": result.state["species"],
+            "edges": np.asarray(cfg.box.lengths), "periodic": tuple(cfg.box.periodic),
+            "step": np.asarray(frames.step), "time": np.asarray(frames.time), "kind": np.asarray(frames.kind),
+            "phase": np.asarray(frames.phase)}
+    energy = None
+    if result.statistics is not None:
+        from .analysis.run import ENERGY_SERIES
+
+        energy = {name: float(result.statistics[name][-1]) for name in ENERGY_SERIES if name in result.statistics}
+    _, _, summary = analyze_frames(frames.positions, info, frequency=cfg.vibration.frequency, energy=energy)
+    return summary
 
 
 def _first_missing(path: Path) -> Path | None:

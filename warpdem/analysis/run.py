@@ -101,6 +101,40 @@ def analyze_frame(position, info, resolution):
     return row, hf, seg
 
 
+def analyze_frames(positions, info, *, frequency, resolution=None, frames="landing", energy=None):
+    """Analyse frames given as arrays; returns (rows, segregation profiles, summary).
+
+    ``positions``: indexable by frame, (N, 3) [m] each; ``info``: diameter, species, edges [m],
+    periodic (x, y), and per frame step, time [s], kind (0 phase, 1 landing), phase;
+    ``frequency`` [Hz]; ``frames``: "landing", "phase" or "all"; ``energy``: the run's final
+    cumulative energy terms [J] (or None), copied into the summary.
+    """
+    if resolution is None:
+        resolution = int(math.ceil(info["edges"][0] / float(np.max(info["diameter"]))))
+    kind = np.asarray(info["kind"])
+    select = {"landing": kind == 1, "phase": kind == 0, "all": np.ones_like(kind, bool)}[frames]
+    rows, profiles = [], []
+    for k in np.flatnonzero(select):
+        row, _, seg = analyze_frame(np.asarray(positions[k], dtype=np.float64), info, resolution)
+        cycle = float(info["time"][k] * frequency)
+        row.update(step=int(info["step"][k]), time=float(info["time"][k]), cycle=cycle, phase=cycle % 1.0)
+        rows.append(row)
+        profiles.append(seg)
+    temporal = _temporal(positions, info, resolution)
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        medians = {name: float(np.nanmedian([r[name] for r in rows])) if rows else None
+                   for name, _ in COLUMNS if name not in ("label", "step", "time", "cycle", "phase")}
+    summary = {
+        "frames": frames, "count": len(rows), "resolution": resolution,
+        "labels": dict(Counter(r["label"] for r in rows)),
+        "median": medians,
+        "units": dict(COLUMNS), "temporal_response_by_phase": temporal,
+        "energy": energy,  # J; W_slide (sliding friction) is a part of W_diss, W_shear (Eq. 17) is not
+    }
+    return rows, profiles, summary
+
+
 def analyze_run(run_dir, *, resolution=None, frames="landing") -> Path:
     """Analyse the frames of a run folder (``frames``: "landing", "phase" or "all"); returns the output folder."""
     run_dir = Path(run_dir)
@@ -108,20 +142,8 @@ def analyze_run(run_dir, *, resolution=None, frames="landing") -> Path:
     f, positions, info = _read(run_dir)  # before the folder: a broken copy leaves no empty analysis/
     out.mkdir(exist_ok=True)
     try:
-        frequency = _frequency(f)
-        if resolution is None:
-            resolution = int(math.ceil(info["edges"][0] / float(np.max(info["diameter"]))))
-        select = {"landing": info["kind"] == 1, "phase": info["kind"] == 0,
-                  "all": np.ones_like(info["kind"], bool)}[frames]
-        rows, profiles = [], []
-        for k in np.flatnonzero(select):
-            row, _, seg = analyze_frame(positions[k].astype(np.float64), info, resolution)
-            cycle = float(info["time"][k] * frequency)
-            row.update(step=int(info["step"][k]), time=float(info["time"][k]), cycle=cycle, phase=cycle % 1.0)
-            rows.append(row)
-            profiles.append(seg)
-        temporal = _temporal(positions, info, resolution)
-        energy = _energy_summary(f)
+        rows, profiles, summary = analyze_frames(positions, info, frequency=_frequency(f), resolution=resolution,
+                                                 frames=frames, energy=_energy_summary(f))
     finally:
         f.close()
     _write_csv(out / "landings.csv", rows)
@@ -136,17 +158,6 @@ def analyze_run(run_dir, *, resolution=None, frames="landing") -> Path:
             sg.create_dataset("z_edges", data=profiles[0].z_edges).attrs["unit"] = "m"
             sg.create_dataset("fraction", data=np.array([p.fraction for p in profiles]))
             sg.create_dataset("com_height", data=np.array([p.com_height for p in profiles])).attrs["unit"] = "m"
-    with np.errstate(all="ignore"), warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        medians = {name: float(np.nanmedian([r[name] for r in rows])) if rows else None
-                   for name, _ in COLUMNS if name not in ("label", "step", "time", "cycle", "phase")}
-    summary = {
-        "frames": frames, "count": len(rows), "resolution": resolution,
-        "labels": dict(Counter(r["label"] for r in rows)),
-        "median": medians,
-        "units": dict(COLUMNS), "temporal_response_by_phase": temporal,
-        "energy": energy,  # J; W_slide (sliding friction) is a part of W_diss, W_shear (Eq. 17) is not
-    }
     (out / "summary.json").write_text(jsonio.dumps(summary, indent=2))  # NaN -> null: strict JSON
     return out
 
