@@ -81,7 +81,7 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     for p in sweep.points:
         t = time.perf_counter()
-        warpdem.run_case(p.mapping, device=args.device, run_dir=out / "baseline" / p.name)
+        warpdem.run_case(p.mapping, device=args.device, run_dir=out / "baseline" / p.name, analyze=False)
         analyze_run(out / "baseline" / p.name)
         per_point.append(time.perf_counter() - t)
     results["baseline"] = {"total": time.perf_counter() - t0, "per_point": per_point}
