@@ -91,3 +91,17 @@ def test_mutated_configs_load_or_raise_warpdem_errors(doc):
             particles_from_config(config)
     except WarpdemError as exc:
         assert str(exc) and "\n" not in str(exc)
+
+
+def test_escapes_found_by_fuzzing_stay_fixed():
+    """Each found a non-warpdem exception once (a newer hypothesis drew it): now one ConfigError each."""
+    import pytest
+
+    from warpdem.config import load_mapping
+
+    base = load_mapping(ROOT / "configs" / "paper_mono_g4_f40.yaml")
+    for key, value in (("restitution", 5e-324), ("restitution", 1e-300)):
+        doc = yaml.safe_load(yaml.safe_dump(base))
+        doc["interactions"] = {"particle_wall": {key: value}}
+        with pytest.raises(WarpdemError):
+            estimate(SimulationConfig.from_mapping(doc))

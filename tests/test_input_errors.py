@@ -57,7 +57,7 @@ def test_periodic_box_too_narrow():
     [
         ({"vibraton": {}}, r"unknown key 'vibraton'; did you mean 'vibration'"),
         ({"vibration": {"gamma": 2, "amplitude": 1e-3, "frequency": 20}}, "exclusive"),
-        ({"interactions": {"particle_wall": {"restitution": 1.5}}}, r"restitution' = 1.5 is out of range: must be in \(0, 1\]"),
+        ({"interactions": {"particle_wall": {"restitution": 1.5}}}, r"restitution' = 1.5 is out of range: must be in \[0.01, 1\]"),
         ({"interactions": {"particle_particle": {"static_friction": 0.3, "dynamic_friction": 0.4}}}, "exceeds"),
         ({"time": {"dt_fractoin": 0.01}}, "did you mean 'time.dt_fraction'"),
         ({"container": {"size": [0.02, 0.02]}}, "three lengths"),

@@ -9,6 +9,7 @@ The limits themselves are in :mod:`warpdem.limits`.
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass
 
@@ -94,6 +95,9 @@ def estimate(config) -> Estimate:
 
 def run_steps(config, dt: float) -> int | None:
     """Steps of vibration the config asks for (``time.cycles`` or ``time.duration``), or None."""
+    if not (dt > 0 and math.isfinite(dt)):
+        raise ConfigError(f"the time step is {dt!r} s: not a positive number (check time.dt, the materials "
+                          f"and the restitution)")
     t = config.time
     if t.cycles is not None:
         return int(round(t.cycles * config.vibration.period / dt))

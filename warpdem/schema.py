@@ -71,7 +71,8 @@ _MATERIAL = [
      "Poisson ratio, recorded from the paper's tables; the contact laws do not use it"),
 ]
 _INTERACTION = [
-    ("restitution", "float", "-", 0.0, 1.0, True, "coefficient of restitution e"),
+    ("restitution", "float", "-", 0.01, 1.0, False,
+     "coefficient of restitution e; below 0.01 the hysteretic law's unloading floor sets it (docs/model.md)"),
     ("static_friction", "float", "-", 0.0, 10.0, False, "static friction coefficient mu_s"),
     ("dynamic_friction", "float", "-", 0.0, 10.0, False, "dynamic friction coefficient mu_d (<= static)"),
     ("tangential_stiffness_ratio", "float", "-", 0.0, 10.0, False, "K_t / K_l"),
