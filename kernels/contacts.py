@@ -4,8 +4,8 @@ A table holds ``capacity`` slots for each of N rows (particles). For particle pa
 partners j > i (one record per pair); for walls the slot index within a row is the wall id
 (kernels.ids.Wall) and ``partner`` is unused. Every kernel reaches a slot through
 :func:`contact_slot` and copies or clears history through :func:`copy_contact` and
-:func:`reset_contact`, so that the layout (today row-major, ``i * capacity + k``) and the
-fields change in this file only; the host side (allocation, byte counts, checkpoints, host
+:func:`reset_contact`, so that the layout  and the
+fields change in this file only (today slot-major, ``k * rows + row``); the host side (allocation, byte counts, checkpoints, host
 views) is driven by ``warpdem.contacts.CONTACT_FIELDS``.
 """
 
@@ -30,8 +30,13 @@ class ContactTable:
 
 @wp.func
 def contact_slot(table: ContactTable, row: wp.int32, k: wp.int32):
-    """Address of slot k of a row: the only place that knows the layout."""
-    return row * table.capacity + k
+    """Address of slot k of a row: the only place that knows the layout.
+
+    Slot-major (``k * rows + row``): at each k the threads of neighbouring particles read
+    neighbouring addresses, so the accesses of a warp coalesce (row-major strided them by the
+    capacity).
+    """
+    return k * table.rows + row
 
 
 @wp.func

@@ -149,3 +149,21 @@ def test_cell_bucket_overflow_raises_named_error():
     with pytest.raises(warpdem.SimulationError, match=r"bucket overflow .* set neighbors.bucket_capacity >= \d+"):
         warpdem.Simulation.from_particles(config((8 * D,) * 3, neighbors={"bucket_capacity": 1}),
                                           positions=x, diameters=d, device="cpu")
+
+
+def test_contact_layout_host_twin_matches_the_kernels():
+    """The host view (warpdem.contacts.slot_index) reads the slots where the kernels wrote them."""
+    from warpdem.contacts import convert_layout, slot_index
+
+    rng = np.random.default_rng(3)
+    x = rng.uniform(0.5 * D, 5.5 * D, size=(40, 3))
+    r = np.full(40, 0.5 * D)
+    nl, _, _ = build_list(x, r, (6 * D, 6 * D, 6 * D), (False, False), 0.5 * D, "cpu", capacity=30)
+    view = nl.contacts.pair_view()
+    listed = np.arange(30)[None, :] < view["count"][:, None]
+    pairs = {(int(i), int(j)) for i, j in zip(np.nonzero(listed)[0], view["partner"][listed])}
+    assert pairs == set(map(tuple, brute_force(x, r, (6 * D,) * 3, (False, False), 0.5 * D)))
+    flat = np.arange(40 * 30)
+    back = convert_layout(convert_layout(flat, 40, 30, "slot-major", "row-major"), 40, 30, "row-major", "slot-major")
+    np.testing.assert_array_equal(back, flat)
+    assert slot_index(40, 30)[7, 2] == 2 * 40 + 7 and slot_index(40, 30, "row-major")[7, 2] == 7 * 30 + 2

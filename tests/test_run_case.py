@@ -8,6 +8,7 @@ import pytest
 
 import warpdem
 from warpdem.checkpoint import CHECKPOINT_FORMAT, CheckpointError, read_meta
+from warpdem.contacts import convert_layout
 from warpdem.driver import Run
 from warpdem.h5md import Trajectory
 
@@ -78,7 +79,7 @@ def test_in_memory_run_equals_the_folder_run(tmp_path, two_cases):
 
 
 def test_checkpoint_of_the_older_driver_format_resumes(tmp_path):
-    """A checkpoint whose driver state has the fixed keys of format 1 resumes as the current one does."""
+    """A checkpoint of format 1 (fixed driver keys, row-major contact tables) resumes as the current one does."""
     Run(warpdem.SimulationConfig.from_mapping(mapping(cycles=0.15)), tmp_path / "new", device="cpu",
         quiet=True).execute()
     shutil.copytree(tmp_path / "new", tmp_path / "old")
@@ -88,6 +89,11 @@ def test_checkpoint_of_the_older_driver_format_resumes(tmp_path):
     meta = json.loads(bytes(arrays["meta"]).decode())
     ops = meta["extra"]["operations"]
     meta.pop("format")  # checkpoint format 1 had no version
+    meta.pop("contact_layout")  # ... and row-major contact tables
+    n = len(arrays["pair_count"])
+    for name, values in arrays.items():
+        if name.startswith(("pair_", "wall_")) and not name.endswith("_count") and len(values) % n == 0:
+            arrays[name] = convert_layout(values, n, len(values) // n, "slot-major", "row-major")
     meta["extra"] = {"segments": meta["extra"]["segments"], "observables": ops["observables"]["series"],
                      "detector": ops["landing"]["detector"]}
     arrays["meta"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)

@@ -22,13 +22,16 @@ import warp as wp
 
 from ._version import __version__
 from .config import physics_hash
+from .contacts import LAYOUT as CONTACT_LAYOUT
+from .contacts import convert_layout
 from .errors import WarpdemError
 from .stats import INTERVAL_FIELDS
 
 
 #: Version of the checkpoint layout. 1: before versions were recorded (same arrays, loads);
-#: 2: "format" in the metadata.
-CHECKPOINT_FORMAT = 2
+#: 2: "format" in the metadata; 3: contact tables slot-major ("contact_layout"), older ones are
+#: reordered on loading.
+CHECKPOINT_FORMAT = 3
 
 
 #: Statistics accumulators newer than some checkpoints of the same format: absent ones start at zero.
@@ -61,7 +64,7 @@ def save_checkpoint(sim, path, *, extra: dict | None = None) -> Path:
     wp.synchronize_device(sim.device)
     data = {name: arr.numpy() for name, arr in _arrays(sim).items()}
     meta = {
-        "format": CHECKPOINT_FORMAT, "step": sim.steps, "time": sim.time, "dt": sim.dt, "n": sim.n,
+        "format": CHECKPOINT_FORMAT, "contact_layout": CONTACT_LAYOUT, "step": sim.steps, "time": sim.time, "dt": sim.dt, "n": sim.n,
         "physics_hash": physics_hash(sim.config), "warpdem": __version__, "warp": wp.__version__,
         "statistics": None if sim.statistics is None else sim.statistics.state_dict(),
         "extra": extra or {},
@@ -107,6 +110,7 @@ def load_checkpoint(sim, path) -> dict:
         )
     if meta["n"] != sim.n:
         raise CheckpointError(f"checkpoint {path} holds {meta['n']} particles, the simulation {sim.n}")
+    layout = meta.get("contact_layout", "row-major")  # formats 1 and 2 were row-major
     try:
         with np.load(path) as data:
             for name, arr in _arrays(sim).items():
@@ -119,6 +123,9 @@ def load_checkpoint(sim, path) -> dict:
                 if values.shape != tuple(arr.shape) + tuple(getattr(arr.dtype, "_shape_", ())):
                     raise CheckpointError(f"checkpoint {path}: '{name}' has shape {values.shape}, "
                                           f"the simulation's is {arr.shape}")
+                if name.startswith(("pair_", "wall_")) and name not in ("pair_count", "wall_count"):
+                    table = sim.contacts.pairs if name.startswith("pair_") else sim.contacts.walls
+                    values = convert_layout(values, table.rows, table.capacity, layout)
                 arr.assign(wp.array(values, dtype=arr.dtype, device=sim.device))
     except _DAMAGED as exc:
         raise CheckpointError(f"cannot read checkpoint {path} (damaged or truncated: {type(exc).__name__}); "

@@ -67,9 +67,27 @@ def table_arrays(table: ContactTable, prefix: str) -> dict:
     return out
 
 
-def slot_index(rows: int, capacity: int) -> np.ndarray:
-    """Host twin of ``kernels.contacts.contact_slot``: flat slot of (row, k), shape (rows, capacity)."""
-    return np.arange(rows)[:, None] * capacity + np.arange(capacity)[None, :]
+#: Layout of the flat per-slot arrays, recorded in checkpoints: "slot-major" (k * rows + row).
+LAYOUT = "slot-major"
+
+
+def slot_index(rows: int, capacity: int, layout: str = LAYOUT) -> np.ndarray:
+    """Host twin of ``kernels.contacts.contact_slot``: flat slot of (row, k), shape (rows, capacity).
+
+    ``layout``: "slot-major" (this version) or "row-major" (checkpoints of format <= 2).
+    """
+    if layout == "row-major":
+        return np.arange(rows)[:, None] * capacity + np.arange(capacity)[None, :]
+    return np.arange(capacity)[None, :] * rows + np.arange(rows)[:, None]
+
+
+def convert_layout(values: np.ndarray, rows: int, capacity: int, source: str, target: str = LAYOUT) -> np.ndarray:
+    """Reorder a flat per-slot array from the ``source`` layout to ``target`` (checkpoint loading)."""
+    if source == target or values.shape[0] != rows * capacity:
+        return values
+    out = np.empty_like(values)
+    out[slot_index(rows, capacity, target).ravel()] = values[slot_index(rows, capacity, source).ravel()]
+    return out
 
 
 def host_view(table: ContactTable) -> dict[str, np.ndarray]:
