@@ -4,9 +4,9 @@ A table holds ``capacity`` slots for each of N rows (particles). For particle pa
 partners j > i (one record per pair); for walls the slot index within a row is the wall id
 (kernels.ids.Wall) and ``partner`` is unused. Every kernel reaches a slot through
 :func:`contact_slot` and copies or clears history through :func:`copy_contact` and
-:func:`reset_contact`, so that the layout  and the
-fields change in this file only (today slot-major, ``k * rows + row``); the host side (allocation, byte counts, checkpoints, host
-views) is driven by ``warpdem.contacts.CONTACT_FIELDS``.
+:func:`reset_contact`, so that the layout (slot-major, ``k * rows + row``) and the fields change in
+this file only; the host side (allocation, byte counts, checkpoints, host views) is driven by
+``warpdem.contacts.CONTACT_FIELDS`` and ``warpdem.contacts.slot_index``.
 """
 
 import warp as wp
