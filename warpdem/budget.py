@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 from .container import WALL_NAMES
 from .errors import ConfigError
-from .layers import lattice_particle_count, load_particle_file
+from .layers import lattice_particle_count, load_particle_file, particles_from_config
 from .limits import check_particle_count, check_periodic_width, check_run_steps, check_table_size
 from .materials import automatic_time_step, shortest_contact_duration
 from .contacts import table_bytes
@@ -106,17 +106,16 @@ def run_steps(config, dt: float) -> int | None:
     return None
 
 
-def preflight(config, device: str | None, *, require_device: bool = True) -> Estimate:
+def preflight(config, device: str | None, *, require_device: bool = True) -> tuple[Estimate, dict]:
     """Everything ``warpdem run`` needs before it writes anything; ``warpdem check`` runs the same.
 
     A run length of 1 to MAX_STEPS steps, particles that build and validate (lattice rows that
     fit, a particle file whose arrays pass ``validate_particles``), a periodic box wide enough for
     the neighbour search, the device (``require_device``), and the memory: on a GPU against its
     free memory, on the CPU against the host's available memory. Raises ConfigError (or
-    ParticleInputError) with one line saying what is wrong and what to do instead.
+    ParticleInputError) with one line saying what is wrong and what to do instead. Returns the
+    estimate and the particle arrays it built (``Simulation(config, _particles=...)`` reuses them).
     """
-    from .layers import particles_from_config
-
     est = estimate(config)
     if est.steps is None:
         raise ConfigError("the config gives no run length: set time.cycles (drive periods) or time.duration [s]")
@@ -126,7 +125,7 @@ def preflight(config, device: str | None, *, require_device: bool = True) -> Est
     if require_device:
         resolve_device(device, est)
     check_memory(est, device)
-    return est
+    return est, particles
 
 
 def check_memory(est: Estimate, device: str | None) -> None:

@@ -258,7 +258,7 @@ def _check(args):
 
     config = load_config(args.config, args.set)
     device = args.device or config.device
-    est = preflight(config, device, require_device=False)  # all that run checks but the device
+    est, _ = preflight(config, device, require_device=False)  # all that run checks but the device
     try:
         resolved, device_note = resolve_device(device, est), ""
     except ConfigError as exc:  # a config for another machine is still a valid config

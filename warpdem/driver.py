@@ -35,7 +35,8 @@ from .budget import preflight, run_steps
 from .checkpoint import CheckpointError, load_checkpoint, read_meta, save_checkpoint
 from .config import SimulationConfig, physics_hash, resolved_mapping
 from .errors import ConfigError
-from .h5md import PHASE, TrajectoryWriter, _atomic_write_text
+from .h5md import PHASE, TrajectoryWriter, atomic_write_text
+from .jsonio import jsonable
 from .operations import LandingSnapshots, Observables, StatisticsSeries, default_operations
 from .rundir import FolderLock, clear_unfinished, config_text, history_entry, history_of
 from .simulation import Simulation
@@ -197,8 +198,8 @@ class Run:
                 if not _resume and (self.run_dir / "checkpoint.npz").exists():
                     raise CheckpointError(
                         f"{self.run_dir} already holds a run; use --resume {self.run_dir} or another --out")
-            preflight(config, device)
-            self.sim = Simulation(config, device=device, statistics=config.statistics)
+            _, particles = preflight(config, device)  # the particles are built (and checked) once
+            self.sim = Simulation(config, device=device, statistics=config.statistics, _particles=particles)
             removed = clear_unfinished(self.run_dir) if self.run_dir is not None and not _resume else []
         except BaseException:
             if self._lock is not None:
@@ -232,7 +233,7 @@ class Run:
         mapping = resolved_mapping(config)
         mapping["device"] = str(sim.device)  # the device that runs it (a --device override included)
         self.config_text = config_text(mapping, history)
-        _atomic_write_text(self.run_dir / "config.yaml", self.config_text)
+        atomic_write_text(self.run_dir / "config.yaml", self.config_text)
         self._log_handler = logging.FileHandler(self.run_dir / "log.txt", mode="a" if resume else "w")
         self._log_handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
         self._log_handler.setLevel(logging.INFO)
@@ -398,7 +399,7 @@ class Run:
         self.writer.close_segment()
         extra = {"format": DRIVER_STATE_FORMAT, "segments": len(self.writer.segments),
                  "operations": {op.name: op.state_dict() for op in self.operations}}
-        save_checkpoint(self.sim, self.run_dir / "checkpoint.npz", extra=_jsonable(extra))
+        save_checkpoint(self.sim, self.run_dir / "checkpoint.npz", extra=jsonable(extra, nan_to_null=False))
         published = {}
         for op in self.operations:
             if hasattr(op, "for_writer"):
@@ -459,15 +460,3 @@ def _read_config_text(path):
         return raw.decode("utf-8")
     except UnicodeDecodeError:
         raise ConfigError(f"{path} is damaged (not UTF-8 text); it cannot be resumed") from None
-
-
-def _jsonable(obj):
-    if isinstance(obj, dict):
-        return {k: _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    return obj

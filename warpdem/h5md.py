@@ -150,7 +150,7 @@ class TrajectoryWriter:
             else:
                 (self.frames_dir / meta["file"]).unlink()
             self._active = self._active_meta = None
-        _atomic_write_text(self.index_path, json.dumps({"format": SEGMENT_FORMAT, "segments": self.segments}))
+        atomic_write_text(self.index_path, json.dumps({"format": SEGMENT_FORMAT, "segments": self.segments}))
 
     def publish(self, observables: dict | None = None):
         """Atomically rewrite trajectory.h5md and trajectory.xdmf over the closed segments (after a checkpoint).
@@ -205,7 +205,7 @@ class TrajectoryWriter:
                         _write_frame_dataset(group, k, data[k].astype(np.float64) * _TO_FILE.get(field, 1.0),
                                              self.compression)
             os.replace(tmp, path)
-        _atomic_write_text(self.index_path, json.dumps({"format": SEGMENT_FORMAT, "segments": self.segments}))
+        atomic_write_text(self.index_path, json.dumps({"format": SEGMENT_FORMAT, "segments": self.segments}))
 
     def close(self):
         if self._active is not None:
@@ -293,9 +293,11 @@ def _link_step_time(group, source):
     group["time"] = source["time"]
 
 
-def _atomic_write_text(path: Path, text: str):
+def atomic_write_text(path: Path, text: str):
+    """Write ``text`` to ``path`` through a temporary file and a rename (never a half-written file)."""
+    path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w") as fh:
+    with open(tmp, "w", encoding="utf-8") as fh:
         fh.write(text)
         fh.flush()
         os.fsync(fh.fileno())

@@ -12,17 +12,21 @@ import math
 import numpy as np
 
 
-def jsonable(obj):
-    """``obj`` with non-finite floats replaced by None and numpy values by Python ones."""
+def jsonable(obj, *, nan_to_null: bool = True):
+    """``obj`` with numpy values as Python ones and (``nan_to_null``) non-finite floats as None.
+
+    ``nan_to_null=False`` keeps NaN for Python's own json, which reads it back (checkpoints).
+    """
     if isinstance(obj, dict):
-        return {str(k) if isinstance(k, np.generic) else k: jsonable(v) for k, v in obj.items()}
+        return {str(k) if isinstance(k, np.generic) else k: jsonable(v, nan_to_null=nan_to_null)
+                for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
+        return [jsonable(v, nan_to_null=nan_to_null) for v in obj]
     if isinstance(obj, np.ndarray):
-        return jsonable(obj.tolist())
+        return jsonable(obj.tolist(), nan_to_null=nan_to_null)
     if isinstance(obj, np.generic):
         obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
+    if nan_to_null and isinstance(obj, float) and not math.isfinite(obj):
         return None
     return obj
 

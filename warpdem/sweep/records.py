@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 from .. import jsonio
+from ..h5md import atomic_write_text
 from ..rundir import try_lock, unlock
 
 RECORD = "point.json"
@@ -27,9 +27,7 @@ def write_record(folder, record: dict):
     """Write point.json atomically (temporary file, then rename)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    tmp = folder / (RECORD + ".tmp")
-    tmp.write_text(jsonio.dumps(record, indent=2), encoding="utf-8")
-    os.replace(tmp, folder / RECORD)
+    atomic_write_text(folder / RECORD, jsonio.dumps(record, indent=2))
 
 
 class PointLock:
