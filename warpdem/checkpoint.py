@@ -43,14 +43,9 @@ class CheckpointError(WarpdemError):
 
 
 def _arrays(sim):
-    p = sim.particle_state  # the model (radii, masses, species) follows from the config and particles
-    nl = sim.neighbors
-    out = {
-        "position": p.position, "velocity": p.velocity, "angular_velocity": p.angular_velocity,
-        "force": p.force, "torque": p.torque, "clock": sim.clock,
-        "nl_reference": nl.reference, "nl_rebuild_flag": nl.rebuild_flag, "nl_rebuilds": nl.rebuilds,
-    }
-    out.update(sim.contacts.arrays())  # pair_* and wall_* (warpdem.contacts.CONTACT_FIELDS)
+    """Every device array a checkpoint holds: the union of the parts' own (the model follows from
+    the config and the particles, so it is not saved)."""
+    out = {**sim.state_arrays(), **sim.neighbors.arrays(), **sim.contacts.arrays()}
     if sim.statistics is not None:
         s = sim.statistics.record
         for field in INTERVAL_FIELDS:

@@ -104,6 +104,10 @@ class NeighborList:
         self.rebuild_flag = wp.ones(1, dtype=wp.int32, device=device)
         self.rebuilds = wp.zeros(1, dtype=wp.int64, device=device)
 
+    def arrays(self) -> dict:
+        """The list's own state a checkpoint must hold (reference positions, rebuild bookkeeping)."""
+        return {"nl_reference": self.reference, "nl_rebuild_flag": self.rebuild_flag, "nl_rebuilds": self.rebuilds}
+
     def grid_bytes(self) -> int:
         """Device bytes of the bucket table."""
         return self.buckets * 4 * (1 + self.grid.bucket_capacity)

@@ -348,6 +348,12 @@ class Simulation:
         """Completed steps since the vibration started."""
         return self._step
 
+    def state_arrays(self) -> dict:
+        """The evolving device arrays (checkpoints): x, v, w, F, tau and the clock."""
+        p = self.particle_state
+        return {"position": p.position, "velocity": p.velocity, "angular_velocity": p.angular_velocity,
+                "force": p.force, "torque": p.torque, "clock": self.clock}
+
     def resume_at(self, step: int):
         """Set the step counter after the device state (the clock included) was restored (checkpoints)."""
         self._step = int(step)
