@@ -64,47 +64,48 @@ def bin_particles(points: wp.array(dtype=wp.vec3), grid: CellGrid, clock: wp.arr
         raise_error(errors, CELL_OVERFLOW, i, clock[0], wp.float64(k + 1))
 
 
+#: Threads per block, and particles per tile, of the displacement sum.
+SUM_BLOCK = wp.constant(256)
+
+
 @wp.kernel
-def displacement_since_build(
-    position: wp.array(dtype=wp.vec3d), reference: wp.array(dtype=wp.vec3d), out: wp.array(dtype=wp.vec3d)
+def displacement_block_sums(
+    position: wp.array(dtype=wp.vec3d), reference: wp.array(dtype=wp.vec3d), partial: wp.array(dtype=wp.vec3d)
 ):
-    i = wp.tid()
-    out[i] = position[i] - reference[i]
+    """partial[b] = sum of (position - reference) over particles [b * SUM_BLOCK, (b + 1) * SUM_BLOCK) [m].
+
+    Stage 1 of a deterministic two-stage sum, one tile per block (``wp.launch_tiled``, block_dim
+    SUM_BLOCK): the tile sum is a fixed reduction tree, so repeated runs add in the same order.
+    Loads past the end of the arrays read zeros.
+    """
+    b = wp.tid()
+    moved = wp.tile_load(position, shape=SUM_BLOCK, offset=b * SUM_BLOCK) - wp.tile_load(
+        reference, shape=SUM_BLOCK, offset=b * SUM_BLOCK
+    )
+    wp.tile_store(partial, wp.tile_sum(moved), offset=b)
 
 
 @wp.kernel
-def partial_sums(values: wp.array(dtype=wp.vec3d), partial: wp.array(dtype=wp.vec3d)):
-    """partial[k] = sum of values[k::K], K = len(partial) (stage 1 of a deterministic sum)."""
-    k = wp.tid()
-    stride = partial.shape[0]
-    acc = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
-    i = k
-    while i < values.shape[0]:
-        acc = acc + values[i]
-        i += stride
-    partial[k] = acc
-
-
-@wp.kernel
-def total_sum(partial: wp.array(dtype=wp.vec3d), out: wp.array(dtype=wp.vec3d)):
-    """out[0] = sum of partial (stage 2, one thread)."""
-    acc = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
-    for k in range(partial.shape[0]):
-        acc = acc + partial[k]
-    out[0] = acc
+def displacement_total(partial: wp.array(dtype=wp.vec3d), out: wp.array(dtype=wp.vec3d)):
+    """out[0] = sum of partial (stage 2: one block walks the partial sums a tile at a time) [m]."""
+    total = wp.tile_zeros(shape=1, dtype=wp.vec3d)
+    for start in range(0, partial.shape[0], SUM_BLOCK):
+        total += wp.tile_sum(wp.tile_load(partial, shape=SUM_BLOCK, offset=start))
+    wp.tile_store(out, total)
 
 
 @wp.kernel
 def flag_rebuild(
-    displacement: wp.array(dtype=wp.vec3d),
+    position: wp.array(dtype=wp.vec3d),
+    reference: wp.array(dtype=wp.vec3d),
     displacement_sum: wp.array(dtype=wp.vec3d),
     inv_count: wp.float64,
     half_skin: wp.float64,
     rebuild: wp.array(dtype=wp.int32),
 ):
-    """Set rebuild[0] = 1 if |dx_i - mean dx| > skin / 2 for any particle (unwrapped dx)."""
+    """Set rebuild[0] = 1 if |dx_i - mean dx| > skin / 2 for any particle (dx = position - reference, unwrapped)."""
     i = wp.tid()
-    rel = displacement[i] - displacement_sum[0] * inv_count
+    rel = (position[i] - reference[i]) - displacement_sum[0] * inv_count
     if wp.dot(rel, rel) > half_skin * half_skin:
         rebuild[0] = 1
 

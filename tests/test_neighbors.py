@@ -85,6 +85,32 @@ def test_rebuild_ignores_common_motion_but_catches_relative_motion(rng):
     assert nl.rebuilds.numpy()[0] == 2
 
 
+@pytest.mark.parametrize("n", [1, 255, 70_001])
+def test_displacement_sum_is_exact_and_repeatable(n, rng, device):
+    """The two-stage tiled sum of position - reference (the rebuild test's common motion) equals the
+    float64 sum to rounding, for sizes below one tile, and past one tile of partial sums (70,001
+    particles: 274 blocks), and gives the same bits when repeated."""
+    from warpdem.kernels import neighbors as kn
+
+    x = rng.normal(size=(n, 3)) * 1e-3
+    ref = rng.normal(size=(n, 3)) * 1e-3
+    pos_d, ref_d = wp.array(x, dtype=wp.vec3d, device=device), wp.array(ref, dtype=wp.vec3d, device=device)
+    block = int(kn.SUM_BLOCK)
+    blocks = -(-n // block)
+    partial = wp.zeros(blocks, dtype=wp.vec3d, device=device)
+    results = []
+    for _ in range(2):
+        out = wp.zeros(1, dtype=wp.vec3d, device=device)
+        wp.launch_tiled(kn.displacement_block_sums, dim=[blocks], inputs=[pos_d, ref_d, partial], block_dim=block,
+                        device=device)
+        wp.launch_tiled(kn.displacement_total, dim=[1], inputs=[partial, out], block_dim=block, device=device)
+        results.append(out.numpy()[0])
+    expected = np.sum(x - ref, axis=0)
+    scale = np.abs(x - ref).sum(axis=0)
+    assert np.all(np.abs(results[0] - expected) <= 1e-14 * scale)
+    assert np.array_equal(results[0], results[1])
+
+
 def test_capacity_overflow_raises_named_error():
     # a 3x3x3 touching cube: the centre particle has 26 partners within 1.8 d
     g = np.arange(3) * 1.0001 * D

@@ -21,9 +21,6 @@ from .kernels import neighbors as kn
 from .kernels.neighbors import CellGrid
 from .kernels.state import Box as BoxStruct
 
-#: Threads of the first stage of the displacement sum.
-_PARTIAL_SUMS = 1024
-
 #: Packing-fraction bound used to size the contact table (densest sphere packing, 0.7405).
 _PACKING_BOUND = 0.75
 
@@ -96,10 +93,10 @@ class NeighborList:
         grid.members = wp.zeros(buckets * grid.bucket_capacity, dtype=wp.int32, device=device)
         self.grid = grid
         self.buckets = buckets
-        self._partial = wp.zeros(_PARTIAL_SUMS, dtype=wp.vec3d, device=device)
+        self._sum_blocks = max(1, -(-self.n // int(kn.SUM_BLOCK)))
+        self._partial = wp.zeros(self._sum_blocks, dtype=wp.vec3d, device=device)
         self.points = wp.zeros(self.n, dtype=wp.vec3, device=device)
         self.reference = wp.zeros(self.n, dtype=wp.vec3d, device=device)
-        self.displacement = wp.zeros(self.n, dtype=wp.vec3d, device=device)
         self.displacement_sum = wp.zeros(1, dtype=wp.vec3d, device=device)
         self.rebuild_flag = wp.ones(1, dtype=wp.int32, device=device)
         self.rebuilds = wp.zeros(1, dtype=wp.int64, device=device)
@@ -116,14 +113,15 @@ class NeighborList:
         """Flag a rebuild if needed (on the device) and run it conditionally."""
         if self.n == 0:
             return
-        wp.launch(kn.displacement_since_build, self.n, inputs=[position, self.reference, self.displacement],
-                  device=self.device)
-        wp.launch(kn.partial_sums, _PARTIAL_SUMS, inputs=[self.displacement, self._partial], device=self.device)
-        wp.launch(kn.total_sum, 1, inputs=[self._partial, self.displacement_sum], device=self.device)
+        block = int(kn.SUM_BLOCK)
+        wp.launch_tiled(kn.displacement_block_sums, dim=[self._sum_blocks], inputs=[position, self.reference, self._partial],
+                        block_dim=block, device=self.device)
+        wp.launch_tiled(kn.displacement_total, dim=[1], inputs=[self._partial, self.displacement_sum], block_dim=block,
+                        device=self.device)
         wp.launch(
             kn.flag_rebuild,
             self.n,
-            inputs=[self.displacement, self.displacement_sum, 1.0 / self.n, 0.5 * self.skin, self.rebuild_flag],
+            inputs=[position, self.reference, self.displacement_sum, 1.0 / self.n, 0.5 * self.skin, self.rebuild_flag],
             device=self.device,
         )
         wp.capture_if(self.rebuild_flag, on_true=lambda: self.rebuild(position))
