@@ -1,6 +1,8 @@
 """Device-side error flags, raised inside kernels and read by the host every few steps.
 
-A raised flag makes the state invalid; the host turns it into a Python exception.
+A raised flag makes the state invalid; the host turns it into a Python exception. A full contact
+row or cell bucket is not an error: the neighbour list halts the step before a truncated list is
+used and the host grows the table (``kernels.neighbors``, ``warpdem.integrator``).
 """
 
 import warp as wp
@@ -8,9 +10,7 @@ import warp as wp
 NONFINITE = wp.constant(0)  # NaN or inf in a velocity or position
 RUNAWAY_SPEED = wp.constant(1)  # |v| above the configured limit
 WALL_PENETRATION = wp.constant(2)  # overlap with a wall beyond a fraction of the radius
-NEIGHBOR_OVERFLOW = wp.constant(3)  # more partners than the contact table holds
-CELL_OVERFLOW = wp.constant(4)  # more particles in one cell bucket than it holds
-NUM_ERROR_CODES = 5
+NUM_ERROR_CODES = 3
 
 
 @wp.struct

@@ -18,6 +18,7 @@ from .contact_laws import (
 from .drive import Drive, container_acceleration
 from .errors import WALL_PENETRATION, ErrorFlags, raise_error
 from .contacts import ContactTable, contact_slot, reset_contact
+from .neighbors import halted
 from .state import Box, ParticleModel, ParticleState, Walls, minimum_image
 from .stats import ContactStats, book_pair, book_wall, contact_work, rolling_work, sliding_work
 
@@ -136,14 +137,17 @@ def body_and_wall_forces(
     penetration_limit: wp.float64,
     errors: ErrorFlags,
     stats: ContactStats,
+    halt: wp.array(dtype=wp.int32),
 ):
     """Gravity, the container's inertial force, optional settling drag, and wall contacts.
 
     ``damping_rate`` [1/s] is the settling drag (force -rate m v, torque -rate I w);
     it is zero during vibration. Forces are evaluated at t = clock dt; ``history_dt``
     [s] is the time over which the history advances (dt; 0 for the initial force evaluation,
-    which must not move the tangential springs).
+    which must not move the tangential springs). Returns at once while ``halt`` is set.
     """
+    if halted(halt):
+        return
     i = wp.tid()
     step = clock[0]
     t = wp.float64(step) * dt
@@ -196,8 +200,11 @@ def pair_forces(
     params: InteractionParams,
     dt: wp.float64,
     stats: ContactStats,
+    halt: wp.array(dtype=wp.int32),
 ):
     """Particle-particle contacts over the half neighbour list; adds to force and torque."""
+    if halted(halt):
+        return
     i = wp.tid()
     xi = state.position[i]
     vi = state.velocity[i]
@@ -252,16 +259,17 @@ def pair_forces(
 
 
 def compute(*, model, state, walls, box, pair_table, wall_table, pair_params, wall_params, drive, gravity,
-            damping_rate, dt, history_dt, clock, penetration_limit, errors, stats, device):
+            damping_rate, dt, history_dt, clock, penetration_limit, errors, stats, halt, device):
     """Launch one force evaluation: body forces and walls (which initialise force and torque), then pairs.
 
     ``model`` / ``state``: ParticleModel and ParticleState; ``dt`` [s] places the drive at
     t = clock dt; ``history_dt`` [s] is the time over which the contact histories advance (dt in
     a step, 0 for the initial evaluation); ``damping_rate`` [1/s] the settling drag;
-    ``penetration_limit`` in radii.
+    ``penetration_limit`` in radii; ``halt``: the neighbour list's overflow flags (nothing runs while set).
     """
     n = state.position.shape[0]
     wp.launch(body_and_wall_forces, n, device=device, inputs=[
         model, state, walls, wall_table, wall_params, drive, gravity, damping_rate, dt, history_dt, clock,
-        penetration_limit, errors, stats])
-    wp.launch(pair_forces, n, device=device, inputs=[model, state, box, pair_table, pair_params, history_dt, stats])
+        penetration_limit, errors, stats, halt])
+    wp.launch(pair_forces, n, device=device,
+              inputs=[model, state, box, pair_table, pair_params, history_dt, stats, halt])

@@ -9,6 +9,7 @@ import warp as wp
 
 from .drive import Drive, container_acceleration
 from .errors import NONFINITE, RUNAWAY_SPEED, ErrorFlags, raise_error
+from .neighbors import halted
 from .state import ParticleModel, ParticleState
 from .stats import ContactStats
 
@@ -16,9 +17,14 @@ from .stats import ContactStats
 @wp.kernel
 def kick_drift(
     model: ParticleModel, state: ParticleState, dt: wp.float64, drive: Drive, clock: wp.array(dtype=wp.int64),
-    stats: ContactStats,
+    stats: ContactStats, halt: wp.array(dtype=wp.int32),
 ):
-    """First half kick and drift; books the inertial-force work 1/2 (F(t) + F(t+dt)) . dx."""
+    """First half kick and drift; books the inertial-force work 1/2 (F(t) + F(t+dt)) . dx.
+
+    Every kernel of the step returns at once while ``halt`` is set (kernels.neighbors.halted).
+    """
+    if halted(halt):
+        return
     i = wp.tid()
     half = wp.float64(0.5) * dt
     v = state.velocity[i] + (half * model.inv_mass[i]) * state.force[i]
@@ -34,7 +40,9 @@ def kick_drift(
 
 
 @wp.kernel
-def advance_clock(clock: wp.array(dtype=wp.int64)):
+def advance_clock(clock: wp.array(dtype=wp.int64), halt: wp.array(dtype=wp.int32)):
+    if halted(halt):
+        return
     clock[0] = clock[0] + wp.int64(1)
 
 
@@ -46,8 +54,11 @@ def kick(
     speed_limit: wp.float64,
     clock: wp.array(dtype=wp.int64),
     errors: ErrorFlags,
+    halt: wp.array(dtype=wp.int32),
 ):
     """Second half kick; flags non-finite state and speeds above speed_limit [m/s]."""
+    if halted(halt):
+        return
     i = wp.tid()
     half = wp.float64(0.5) * dt
     v = state.velocity[i] + (half * model.inv_mass[i]) * state.force[i]

@@ -11,13 +11,31 @@ the mean displacement of all particles since the last build (the layer's common 
 flight never forces a rebuild: pair distances depend only on relative displacements).
 The decision is taken on the device (:func:`flag_rebuild`) so the step needs no host
 round trip; the host wraps the rebuild in ``wp.capture_if``.
+
+Overflow halts, it never truncates: a row with more partners than the table's capacity, or a cell
+with more particles than its bucket holds, records what it needs in the ``halt`` array
+(:data:`HALTED`, :data:`NEEDED_SLOTS`, :data:`NEEDED_BUCKET`), the rebuilt list is not copied
+into the pair table, and every later kernel of the step (and of the steps after it) returns at
+once (:func:`halted`). The host sees the flag at the next error check, grows the table and
+finishes the halted step (``warpdem.integrator.Integrator``), so no force is ever computed from a
+truncated list.
 """
 
 import warp as wp
 
-from .errors import CELL_OVERFLOW, NEIGHBOR_OVERFLOW, ErrorFlags, raise_error
 from .contacts import ContactTable, contact_slot, copy_contact, reset_contact
 from .state import Box
+
+
+HALTED = wp.constant(0)  # halt[0] = 1: a rebuild did not fit, the step is on hold
+NEEDED_SLOTS = wp.constant(1)  # halt[1]: the longest row that did not fit (partners)
+NEEDED_BUCKET = wp.constant(2)  # halt[2]: the fullest bucket that did not fit (particles)
+
+
+@wp.func
+def halted(halt: wp.array(dtype=wp.int32)):
+    """Whether a rebuild overflowed and the step waits for the host to grow a table."""
+    return halt[HALTED] != 0
 
 
 @wp.struct
@@ -51,9 +69,8 @@ def clear_buckets(grid: CellGrid):
 
 
 @wp.kernel
-def bin_particles(points: wp.array(dtype=wp.vec3), grid: CellGrid, clock: wp.array(dtype=wp.int64),
-                  errors: ErrorFlags):
-    """Put each particle into its cell's bucket; a full bucket raises CELL_OVERFLOW."""
+def bin_particles(points: wp.array(dtype=wp.vec3), grid: CellGrid, halt: wp.array(dtype=wp.int32)):
+    """Put each particle into its cell's bucket; a full bucket halts the step (NEEDED_BUCKET)."""
     i = wp.tid()
     p = points[i]
     b = bucket_of(grid, cell_coord(p[0], grid.width), cell_coord(p[1], grid.width), cell_coord(p[2], grid.width))
@@ -61,7 +78,8 @@ def bin_particles(points: wp.array(dtype=wp.vec3), grid: CellGrid, clock: wp.arr
     if k < grid.bucket_capacity:
         grid.members[b * grid.bucket_capacity + k] = i
     else:
-        raise_error(errors, CELL_OVERFLOW, i, clock[0], wp.float64(k + 1))
+        halt[HALTED] = 1
+        wp.atomic_max(halt, NEEDED_BUCKET, k + 1)
 
 
 #: Threads per block, and particles per tile, of the displacement sum.
@@ -165,15 +183,14 @@ def build_neighbor_list(
     box: Box,
     old: ContactTable,
     fresh: ContactTable,
-    clock: wp.array(dtype=wp.int64),
-    errors: ErrorFlags,
+    halt: wp.array(dtype=wp.int32),
 ):
     """List every j > i with |x_i - x_j| < r_i + r_j + skin (periodic images included).
 
     Visits the buckets of the cells overlapping the query sphere (radius r_i + r_max + skin)
     around the particle and around its images p_i - s L on periodic axes where the sphere
     crosses the box face; the box is at least twice the largest cutoff wide, so no pair is
-    found twice. Overflow raises NEIGHBOR_OVERFLOW with the needed capacity as value.
+    found twice. A row longer than the capacity halts the step (NEEDED_SLOTS: its length).
     """
     i = wp.tid()
     p = points[i]
@@ -212,16 +229,20 @@ def build_neighbor_list(
                                     carry_history(old, fresh, i, j, contact_slot(fresh, i, found))
                                 found += 1
     if found > cap:
-        raise_error(errors, NEIGHBOR_OVERFLOW, i, clock[0], wp.float64(found))
+        halt[HALTED] = 1
+        wp.atomic_max(halt, NEEDED_SLOTS, found)
         found = cap
     fresh.count[i] = found
 
 
 @wp.kernel
 def copy_contact_rows(
-    src: ContactTable, dst: ContactTable, rebuild: wp.array(dtype=wp.int32), rebuilds: wp.array(dtype=wp.int64)
+    src: ContactTable, dst: ContactTable, rebuild: wp.array(dtype=wp.int32), rebuilds: wp.array(dtype=wp.int64),
+    halt: wp.array(dtype=wp.int32),
 ):
-    """dst row i := src row i; thread 0 clears the rebuild flag and counts the rebuild."""
+    """dst row i := src row i; thread 0 clears the rebuild flag and counts the rebuild (not if halted)."""
+    if halted(halt):
+        return
     i = wp.tid()
     n = src.count[i]
     dst.count[i] = n

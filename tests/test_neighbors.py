@@ -29,8 +29,7 @@ def build_list(x, r, lengths, periodic, skin, device, capacity=200):
     box.periodic = wp.vec3i(int(periodic[0]), int(periodic[1]), 0)
     radius = wp.array(r, dtype=wp.float64, device=device)
     errors = _flags(device)
-    nl = NeighborList(radius, box, skin=skin, contacts=Contacts(len(r), capacity, device), errors=errors,
-                      clock=wp.zeros(1, dtype=wp.int64, device=device), device=device)
+    nl = NeighborList(radius, box, skin=skin, contacts=Contacts(len(r), capacity, device), device=device)
     pos = wp.array(x, dtype=wp.vec3d, device=device)
     nl.update(pos)
     return nl, pos, errors
@@ -111,22 +110,54 @@ def test_displacement_sum_is_exact_and_repeatable(n, rng, device):
     assert np.array_equal(results[0], results[1])
 
 
-def test_capacity_overflow_raises_named_error():
-    # a 3x3x3 touching cube: the centre particle has 26 partners within 1.8 d
-    g = np.arange(3) * 1.0001 * D
-    x = np.array([(a, b, c) for a in g for b in g for c in g]) + 2 * D
-    with pytest.raises(warpdem.ContactCapacityError) as info:
-        warpdem.Simulation.from_particles(config((8 * D,) * 3, neighbors={"capacity": 4, "skin": 0.9 * D}),
-                                          positions=x, diameters=np.full(len(x), D), device="cpu")
-    err = info.value
-    # one real event: the particle named and the count given are that particle's own (its half-list row:
-    # partners j > i within r_i + r_j + skin = 1.9 d), not the lowest index combined with the largest count
-    dist = np.linalg.norm(x[:, None] - x[None, :], axis=2)
-    own = int(np.count_nonzero(dist[err.particle, err.particle + 1:] < 1.9 * D))
-    assert err.capacity == 4 and err.needed == own > 4
-    assert err.particle == 0, "the CPU runs threads in order: the corner (index 0, 7 partners) raises first"
-    assert err.needed == 7
-    assert f"particle {err.particle} has {err.needed} partners" in str(err) and "may need more" in str(err)
+def _imploding_cloud(device, **neighbors):
+    """200 spheres of 0.16 mm in a ball of 6.5 d, moving towards its centre at up to 1 m/s (no gravity):
+    the cloud compacts, so the neighbour rows and cell buckets fill up during the run."""
+    rng = np.random.default_rng(5)
+    centre = np.full(3, 10 * D)
+    x = []
+    while len(x) < 200:
+        p = centre + rng.uniform(-6.5 * D, 6.5 * D, 3)
+        if np.linalg.norm(p - centre) < 6.5 * D and all(np.linalg.norm(p - q) > 1.05 * D for q in x):
+            x.append(p)
+    x = np.array(x)
+    v = -(x - centre) / (6.5 * D)  # m/s
+    sim = warpdem.Simulation.from_particles(config((20 * D,) * 3, neighbors=neighbors), positions=x,
+                                            diameters=np.full(len(x), D), velocities=v, device=device)
+    return sim
+
+
+@pytest.mark.parametrize("table", ["capacity", "bucket_capacity"])
+def test_tables_grow_mid_run_and_match_a_run_that_never_grew(table, device):
+    """A row or bucket that overflows halts the step; the table grows and the step is finished. The
+    trajectory is that of a run whose tables were large from the start (bitwise on the CPU, where the
+    kernels run in order; to rounding on a GPU, whose atomics add in any order)."""
+    small = _imploding_cloud(device, **{table: 2})
+    large = _imploding_cloud(device, capacity=64, bucket_capacity=64)
+    steps = 6000
+    small.step(steps)
+    large.step(steps)
+    grown = [g for g in small.neighbors.growths if g[0].startswith("pair" if table == "capacity" else "particles")]
+    assert any(rebuilds > 1 for *_, rebuilds in grown), f"no growth after the first rebuild: {grown}"
+    assert large.neighbors.growths == []
+    assert small.steps == large.steps == steps
+    assert small.neighbor_rebuilds == large.neighbor_rebuilds > 3
+    a, b = small.state(), large.state()
+    longest = int(small.contacts.pairs.count.numpy().max())
+    assert longest > 4, "the cloud must compact into rows longer than the starting tables"
+    for key in ("position", "velocity", "angular_velocity"):
+        if wp.get_device(device).is_cpu:
+            np.testing.assert_array_equal(a[key], b[key])
+        else:
+            np.testing.assert_allclose(a[key], b[key], rtol=0, atol=1e-9 * np.abs(b[key]).max())
+
+
+def test_contact_rows_start_compact():
+    """Without a configured capacity the pair table starts at INITIAL_CAPACITY slots, not the worst case."""
+    from warpdem.neighbors import INITIAL_CAPACITY, estimate_capacity
+
+    sim = _imploding_cloud("cpu")
+    assert sim.neighbors.capacity == INITIAL_CAPACITY < estimate_capacity(np.full(200, D), sim.skin)
 
 
 def _stacked_pair(skin, steps, rolling=0.0):
@@ -166,17 +197,6 @@ def test_history_is_continuous_across_rebuilds(rolling):
         np.testing.assert_allclose(m1, m2, rtol=0, atol=1e-12 * np.abs(m2).max())
 
 
-def test_cell_bucket_overflow_raises_named_error():
-    # one large sphere sets the cell edge to ~1.04 D; 27 small ones span 0.42 D, so at most 8 cells
-    g = np.arange(3) * 0.21 * D
-    small = np.array([(a, b, c) for a in g for b in g for c in g]) + 2 * D
-    x = np.vstack([small, [[6 * D, 6 * D, 6 * D]]])
-    d = np.r_[np.full(len(small), 0.2 * D), D]
-    with pytest.raises(warpdem.SimulationError, match=r"bucket overflow .* set neighbors.bucket_capacity >= \d+"):
-        warpdem.Simulation.from_particles(config((8 * D,) * 3, neighbors={"bucket_capacity": 1}),
-                                          positions=x, diameters=d, device="cpu")
-
-
 def test_contact_layout_host_twin_matches_the_kernels():
     """The host view (warpdem.contacts.slot_index) reads the slots where the kernels wrote them."""
     from warpdem.contacts import convert_layout, slot_index
@@ -193,3 +213,22 @@ def test_contact_layout_host_twin_matches_the_kernels():
     back = convert_layout(convert_layout(flat, 40, 30, "slot-major", "row-major"), 40, 30, "row-major", "slot-major")
     np.testing.assert_array_equal(back, flat)
     assert slot_index(40, 30)[7, 2] == 2 * 40 + 7 and slot_index(40, 30, "row-major")[7, 2] == 7 * 30 + 2
+
+
+def test_grown_table_checkpoint_resumes_bitwise(tmp_path):
+    """A checkpoint written after the pair table grew restores into a fresh, small table and resumes
+    bitwise (the checkpoint's capacity is taken; the buckets regrow on the next rebuild)."""
+    from warpdem.checkpoint import load_checkpoint, save_checkpoint
+
+    whole = _imploding_cloud("cpu", capacity=2, bucket_capacity=2)
+    whole.step(6000)
+    first = _imploding_cloud("cpu", capacity=2, bucket_capacity=2)
+    first.step(3000)
+    assert first.neighbors.capacity > 2, "the table must have grown before the checkpoint"
+    save_checkpoint(first, tmp_path / "grown.npz")
+    resumed = _imploding_cloud("cpu", capacity=2, bucket_capacity=2)
+    load_checkpoint(resumed, tmp_path / "grown.npz")
+    assert resumed.neighbors.capacity == first.neighbors.capacity
+    resumed.step(3000)
+    for key in ("position", "velocity", "angular_velocity"):
+        np.testing.assert_array_equal(resumed.state()[key], whole.state()[key])

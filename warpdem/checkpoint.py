@@ -59,7 +59,8 @@ def save_checkpoint(sim, path, *, extra: dict | None = None) -> Path:
     wp.synchronize_device(sim.device)
     data = {name: arr.numpy() for name, arr in _arrays(sim).items()}
     meta = {
-        "format": CHECKPOINT_FORMAT, "contact_layout": CONTACT_LAYOUT, "step": sim.steps, "time": sim.time, "dt": sim.dt, "n": sim.n,
+        "format": CHECKPOINT_FORMAT, "contact_layout": CONTACT_LAYOUT, "pair_capacity": sim.contacts.capacity,
+        "step": sim.steps, "time": sim.time, "dt": sim.dt, "n": sim.n,
         "physics_hash": physics_hash(sim.config), "warpdem": __version__, "warp": wp.__version__,
         "statistics": None if sim.statistics is None else sim.statistics.state_dict(),
         "extra": extra or {},
@@ -108,6 +109,9 @@ def load_checkpoint(sim, path) -> dict:
     layout = meta.get("contact_layout", "row-major")  # formats 1 and 2 were row-major
     try:
         with np.load(path) as data:
+            if "pair_partner" in data and sim.n and data["pair_partner"].shape[0] != sim.n * sim.contacts.capacity:
+                # the table had grown (or the config's starting capacity differs): take the checkpoint's size
+                sim.set_contact_capacity(data["pair_partner"].shape[0] // sim.n)
             for name, arr in _arrays(sim).items():
                 if name not in data:
                     if name in STATS_ADDED_LATER and "stats_work_diss" in data:

@@ -109,10 +109,34 @@ class Contacts:
     """
 
     def __init__(self, n: int, capacity: int, device, *, pair_rolling: bool = False, wall_rolling: bool = False):
-        self.n, self.capacity = int(n), int(capacity)
+        self.n, self.capacity, self.device = int(n), int(capacity), device
         self.pairs = allocate_table(n, capacity, device, pair_rolling)
         self.scratch = allocate_table(n, capacity, device, pair_rolling)  # the rebuild writes here first
         self.walls = allocate_table(n, len(WALL_NAMES), device, wall_rolling)
+
+    def resize(self, capacity: int, *, keep: bool = True):
+        """Give the pair tables ``capacity`` slots per row, keeping every listed pair and its history.
+
+        Slot-major addresses (``k * rows + row``) do not depend on the capacity, so the first
+        min(old, new) slots of every row are one contiguous prefix of each field, copied as is.
+        ``keep=False``: empty tables (their contents are about to be overwritten, e.g. by a
+        checkpoint). Device kernels captured with the old tables (CUDA graphs) must be captured again.
+        """
+        capacity = int(capacity)
+        longest = int(self.pairs.count.numpy().max()) if self.n and keep else 0
+        if capacity < longest:
+            raise ValueError(f"a contact row holds {longest} pairs, more than the {capacity} slots asked for")
+        rolling = bool(self.pairs.rolling)
+        old, fresh = self.pairs, allocate_table(self.n, capacity, self.device, rolling)
+        slots = self.n * min(old.capacity, capacity) if keep else 0
+        if keep:
+            wp.copy(fresh.count, old.count)
+        for f in CONTACT_FIELDS:
+            if slots and (rolling or not f.rolling_only):
+                wp.copy(getattr(fresh, f.name), getattr(old, f.name), count=slots)
+        self.pairs = fresh
+        self.scratch = allocate_table(self.n, capacity, self.device, rolling)
+        self.capacity = capacity
 
     def arrays(self) -> dict:
         """Every array a checkpoint must hold (names ``pair_*`` and ``wall_*``)."""

@@ -18,9 +18,9 @@ class SimulationError(WarpdemError, RuntimeError):
 
 
 class ContactCapacityError(SimulationError):
-    """A particle had more contact partners than its contact-history table holds."""
+    """A contact row or cell bucket needed more slots than the tables can grow to (int32 addressing)."""
 
-    def __init__(self, message, *, particle, needed, capacity):
+    def __init__(self, message, *, needed, capacity, particle=None):
         super().__init__(message)
         self.particle = particle
         self.needed = needed

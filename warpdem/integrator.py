@@ -7,6 +7,12 @@ blow-up checks (``kick``). On CUDA the step of each mode (vibrating, settling wi
 is captured once in a graph and replayed; elsewhere, or if a capture fails, it is launched kernel
 by kernel. The Integrator holds no physics state of its own: it launches on the model, state,
 contacts and neighbour list it was given.
+
+A neighbour-list rebuild that does not fit its tables halts the step on the device (every later
+kernel returns at once, ``kernels.neighbors.halted``). After each chunk the Integrator looks at the
+halt flags; if set, it grows the tables (``NeighborList.grow``), finishes the halted step from its
+rebuild on, drops the captured graphs (they hold the old tables) and carries on. The result is
+the same, bit for bit on the CPU, as a run whose tables were large enough from the start.
 """
 
 from __future__ import annotations
@@ -42,42 +48,78 @@ class Integrator:
         self.uses_graph = bool(use_graph) and device.is_cuda
         self._graphs = {}
 
-    def compute_forces(self, *, drive, history_dt, damping_rate=0.0, stats):
-        """Neighbour-list update, then every force of t = clock dt; the history advances by ``history_dt`` [s]."""
-        self.neighbors.update(self.state.position)
+    def drop_graphs(self):
+        """Forget the captured steps (after a part they launch on was reallocated); the next advance recaptures."""
+        self._graphs.clear()
+
+    def _forces(self, *, drive, history_dt, damping_rate, stats):
         kf.compute(
             model=self.model, state=self.state, walls=self.walls, box=self.box, pair_table=self.contacts.pairs,
             wall_table=self.contacts.walls, pair_params=self.pair_params, wall_params=self.wall_params,
             drive=drive, gravity=self.gravity, damping_rate=damping_rate, dt=self.dt, history_dt=history_dt,
             clock=self.clock, penetration_limit=self.penetration_limit, errors=self.errors, stats=stats,
-            device=self.device,
+            halt=self.neighbors.halt, device=self.device,
         )
+
+    def _kick(self):
+        wp.launch(ki.kick, self.n, device=self.device,
+                  inputs=[self.model, self.state, self.dt, self.speed_limit, self.clock, self.errors,
+                          self.neighbors.halt])
+
+    def initial_forces(self, *, drive, stats):
+        """The forces of t = clock dt before the first step (velocity Verlet needs them); no history increment.
+
+        Grows the tables first if the initial packing does not fit them.
+        """
+        self.neighbors.update(self.state.position)
+        self._grow_while_halted()
+        self._forces(drive=drive, history_dt=0.0, damping_rate=0.0, stats=stats)
 
     def launch_step(self, *, drive, damping_rate, stats):
         """The launches of one step (also what a graph captures)."""
-        m, st, dev = self.model, self.state, self.device
-        wp.launch(ki.kick_drift, self.n, inputs=[m, st, self.dt, drive, self.clock, stats], device=dev)
-        wp.launch(ki.advance_clock, 1, inputs=[self.clock], device=dev)
-        self.compute_forces(drive=drive, history_dt=self.dt, damping_rate=damping_rate, stats=stats)
-        wp.launch(ki.kick, self.n, inputs=[m, st, self.dt, self.speed_limit, self.clock, self.errors], device=dev)
+        halt = self.neighbors.halt
+        wp.launch(ki.kick_drift, self.n, inputs=[self.model, self.state, self.dt, drive, self.clock, stats, halt],
+                  device=self.device)
+        wp.launch(ki.advance_clock, 1, inputs=[self.clock, halt], device=self.device)
+        self.neighbors.update(self.state.position)
+        self._forces(drive=drive, history_dt=self.dt, damping_rate=damping_rate, stats=stats)
+        self._kick()
 
     def advance(self, steps: int, *, drive, damping_rate, stats, mode, chunk: int, after_chunk):
         """Run ``steps`` steps in chunks of at most ``chunk``; ``after_chunk(k)`` follows each chunk of k steps.
 
-        ``mode`` keys the graph cache (one captured step per drive, drag and statistics mode).
+        ``mode`` keys the graph cache (one captured step per drive, drag and statistics mode). A chunk
+        in which a rebuild overflowed ends at the halted step, which is finished after the tables grow.
         """
-        graph, ran = self._graph_for(mode, drive, damping_rate, stats) if self.uses_graph and steps else (None, 0)
         done = 0
         while done < steps:
             k = min(chunk, steps - done)
+            start = int(self.clock.numpy()[0])
+            graph, ran = self._graph_for(mode, drive, damping_rate, stats) if self.uses_graph else (None, 0)
             for _ in range(k - ran):
                 if graph is not None:
                     wp.capture_launch(graph)
                 else:
                     self.launch_step(drive=drive, damping_rate=damping_rate, stats=stats)
-            ran = 0
+            if self.neighbors.overflow() is not None:
+                # the halted step advanced the clock, then stopped at its rebuild: finish it
+                k = int(self.clock.numpy()[0]) - start
+                self._grow_while_halted()
+                self._forces(drive=drive, history_dt=self.dt, damping_rate=damping_rate, stats=stats)
+                self._kick()
             done += k
             after_chunk(k)
+
+    def _grow_while_halted(self):
+        """Grow the overflowed tables and rebuild the list until it fits (a fuller bucket can reveal a longer row)."""
+        while (need := self.neighbors.overflow()) is not None:
+            before = len(self.neighbors.growths)
+            self.neighbors.grow(*need)
+            self.drop_graphs()  # captured with the old tables
+            for table, old, new, _ in self.neighbors.growths[before:]:
+                log.info("step %d: %s grown from %d to %d (a rebuild needed %d)", int(self.clock.numpy()[0]),
+                         table, old, new, need[0] if table.startswith("pair") else need[1])
+            self.neighbors.rebuild(self.state.position)
 
     def _graph_for(self, mode, drive, damping_rate, stats):
         """(captured step for this mode or None if capture fails here, steps it already ran: 0 or 1)."""

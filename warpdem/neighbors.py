@@ -8,6 +8,11 @@ pair table of :mod:`warpdem.contacts`, each slot carrying that pair's contact hi
 Rebuilds are decided on the device (some particle moved more than skin/2 relative to the mean
 displacement) and run under ``wp.capture_if``, so a captured step replays without host
 synchronisation.
+
+Tables sized from measurement: a rebuild whose rows or buckets do not fit halts the step (see
+``kernels/neighbors.py``); :meth:`NeighborList.grow` then enlarges what overflowed, by
+:data:`GROWTH` over the measured need, and the integrator finishes the step. The pair table
+starts at :data:`INITIAL_CAPACITY` slots per row unless the config fixes a starting capacity.
 """
 
 from __future__ import annotations
@@ -17,12 +22,25 @@ import math
 import numpy as np
 import warp as wp
 
+from .errors import ContactCapacityError
 from .kernels import neighbors as kn
+from .limits import MAX_TABLE_SLOTS
 from .kernels.neighbors import CellGrid
 from .kernels.state import Box as BoxStruct
 
 #: Packing-fraction bound used to size the contact table (densest sphere packing, 0.7405).
 _PACKING_BOUND = 0.75
+
+#: Pair slots per row a table starts with (grown on the first rebuild that needs more).
+INITIAL_CAPACITY = 8
+
+#: A grown table holds this factor over the longest row (or fullest bucket) that did not fit, plus one.
+GROWTH = 1.25
+
+
+def grown_size(needed: int) -> int:
+    """Slots to allocate for a measured need of ``needed`` (headroom for the rows still growing)."""
+    return int(math.ceil(GROWTH * needed)) + 1
 
 
 def estimate_capacity(diameters, skin: float) -> int:
@@ -46,11 +64,15 @@ def estimate_bucket_capacity(diameters, skin: float) -> int:
 
 
 def bucket_dims(lengths, width: float, n: int) -> tuple[int, int, int]:
-    """Bucket table dimensions: the box in x and y, and in z at most ~8 particles' worth of buckets."""
+    """Bucket table dimensions: the box in x and y, and in z about two buckets per particle (at least 8 layers).
+
+    Cells above the table's height share buckets with cells below (coordinates wrap), which costs a
+    few extra distance tests where grains fly high, not correctness.
+    """
     dx = int(min(512, math.ceil(lengths[0] / width) + 1))
     dy = int(min(512, math.ceil(lengths[1] / width) + 1))
     dz_box = int(math.ceil(lengths[2] / width) + 1)
-    dz = int(max(8, min(dz_box, math.ceil(8.0 * n / (dx * dy)))))
+    dz = int(max(8, min(dz_box, math.ceil(2.0 * n / (dx * dy)))))
     return max(dx, 3), max(dy, 3), dz
 
 
@@ -65,11 +87,10 @@ class NeighborList:
         box: device box record (lengths [m], periodic flags).
         skin: list skin [m].
         contacts: the contact tables whose pair rows this list fills.
-        errors: device error flags (overflow is reported there).
-        clock: device step counter, shape (1,).
+        bucket_capacity: starting particles per bucket (None: from the size distribution).
     """
 
-    def __init__(self, radius: wp.array, box: BoxStruct, *, skin: float, contacts, errors, clock, device,
+    def __init__(self, radius: wp.array, box: BoxStruct, *, skin: float, contacts, device,
                  bucket_capacity: int | None = None):
         self.device = device
         self.n = radius.shape[0]
@@ -77,11 +98,8 @@ class NeighborList:
         self.box = box
         self.skin = float(skin)
         self.contacts = contacts
-        self.capacity = contacts.capacity
         self.max_radius = float(np.max(radius.numpy())) if self.n else 0.0
         self.cell_width = 2.0 * self.max_radius + self.skin
-        self.errors = errors
-        self.clock = clock
         diameters = 2.0 * radius.numpy()
         grid = CellGrid()
         grid.width = self.cell_width
@@ -100,10 +118,52 @@ class NeighborList:
         self.displacement_sum = wp.zeros(1, dtype=wp.vec3d, device=device)
         self.rebuild_flag = wp.ones(1, dtype=wp.int32, device=device)
         self.rebuilds = wp.zeros(1, dtype=wp.int64, device=device)
+        #: overflow flags of the last rebuild (kernels.neighbors HALTED, NEEDED_SLOTS, NEEDED_BUCKET)
+        self.halt = wp.zeros(3, dtype=wp.int32, device=device)
+        self.growths = []  # (table, old size, new size, rebuilds before it) of every growth, in order
+
+    @property
+    def capacity(self) -> int:
+        """Pair slots per row of the contact table (it grows when a row needs more)."""
+        return self.contacts.capacity
+
+    def overflow(self) -> tuple[int, int] | None:
+        """(longest row, fullest bucket) that did not fit in the last rebuild (0 where it fit), or None (host read)."""
+        flags = self.halt.numpy()
+        if flags[int(kn.HALTED)] == 0:
+            return None
+        return int(flags[int(kn.NEEDED_SLOTS)]), int(flags[int(kn.NEEDED_BUCKET)])
+
+    def grow(self, needed_slots: int, needed_bucket: int):
+        """Enlarge the pair rows and/or the buckets that overflowed and clear the halt (graphs must be recaptured)."""
+        if needed_slots > self.capacity:
+            new = grown_size(needed_slots)
+            if self.n * new > MAX_TABLE_SLOTS:
+                raise ContactCapacityError(
+                    f"a contact row lists {needed_slots} partners; {self.n} particles x {new} slots exceed int32 "
+                    f"addressing (2^31): reduce neighbors.skin or the size ratio", needed=needed_slots,
+                    capacity=self.capacity)
+            self.growths.append(("pair slots per row", self.capacity, new, self.rebuild_count()))
+            self.contacts.resize(new)
+        if needed_bucket > self.grid.bucket_capacity:
+            new = grown_size(needed_bucket)
+            if self.buckets * new > MAX_TABLE_SLOTS:
+                raise ContactCapacityError(
+                    f"a cell holds {needed_bucket} particles; {self.buckets} buckets x {new} exceed int32 "
+                    f"addressing: particles piled far above the layer, or heavily overlapping",
+                    needed=needed_bucket, capacity=self.grid.bucket_capacity)
+            self.growths.append(("particles per cell bucket", self.grid.bucket_capacity, new, self.rebuild_count()))
+            self.grid.bucket_capacity = new
+            self.grid.members = wp.zeros(self.buckets * new, dtype=wp.int32, device=self.device)
+        self.halt.zero_()
 
     def arrays(self) -> dict:
         """The list's own state a checkpoint must hold (reference positions, rebuild bookkeeping)."""
         return {"nl_reference": self.reference, "nl_rebuild_flag": self.rebuild_flag, "nl_rebuilds": self.rebuilds}
+
+    def rebuild_count(self) -> int:
+        """Completed rebuilds (host read)."""
+        return int(self.rebuilds.numpy()[0])
 
     def grid_bytes(self) -> int:
         """Device bytes of the bucket table."""
@@ -133,18 +193,18 @@ class NeighborList:
         wp.launch(kn.prepare_grid_points, self.n, inputs=[position, self.box, self.points, self.reference],
                   device=self.device)
         wp.launch(kn.clear_buckets, self.buckets, inputs=[self.grid], device=self.device)
-        wp.launch(kn.bin_particles, self.n, inputs=[self.points, self.grid, self.clock, self.errors], device=self.device)
+        wp.launch(kn.bin_particles, self.n, inputs=[self.points, self.grid, self.halt], device=self.device)
         wp.launch(
             kn.build_neighbor_list,
             self.n,
             inputs=[
                 self.grid, self.points, self.radius, self.max_radius, self.skin, self.box,
-                self.contacts.pairs, self.contacts.scratch, self.clock, self.errors,
+                self.contacts.pairs, self.contacts.scratch, self.halt,
             ],
             device=self.device,
         )
         wp.launch(kn.copy_contact_rows, self.n,
-                  inputs=[self.contacts.scratch, self.contacts.pairs, self.rebuild_flag, self.rebuilds],
+                  inputs=[self.contacts.scratch, self.contacts.pairs, self.rebuild_flag, self.rebuilds, self.halt],
                   device=self.device)
 
     def pairs(self) -> np.ndarray:

@@ -28,7 +28,7 @@ from .config import SimulationConfig
 from .container import WALL_NAMES, Wall
 from .budget import state_bytes
 from .limits import check_periodic_width, check_table_size
-from .errors import ContactCapacityError, ParticleInputError, SimulationError
+from .errors import ParticleInputError, SimulationError
 from .kernels import errors as kerr
 from .kernels import stats as kstats
 from .kernels.contact_laws import InteractionParams
@@ -46,7 +46,7 @@ from .materials import (
 )
 from .contacts import Contacts
 from .integrator import Integrator
-from .neighbors import NeighborList, estimate_capacity
+from .neighbors import INITIAL_CAPACITY, NeighborList
 from .stats import Statistics, disabled_stats
 from .validation import validate_particles
 
@@ -56,8 +56,6 @@ _ERROR_TEXT = {
     kerr.NONFINITE: "non-finite position or velocity (NaN/inf)",
     kerr.RUNAWAY_SPEED: "runaway speed",
     kerr.WALL_PENETRATION: "wall penetration",
-    kerr.NEIGHBOR_OVERFLOW: "contact-table overflow",
-    kerr.CELL_OVERFLOW: "cell-list bucket overflow",
 }
 
 
@@ -202,7 +200,7 @@ class Simulation:
                         "(K_u = K_l/e^2) at the smallest restitution; restitution may be off (docs/model.md)",
                         self.dt, auto_dt)
         self.skin = cfg.neighbors.skin if cfg.neighbors.skin is not None else 0.2 * float(np.min(diameters))
-        capacity = cfg.neighbors.capacity or estimate_capacity(diameters, self.skin)
+        capacity = cfg.neighbors.capacity or INITIAL_CAPACITY  # grows on the first rebuild that needs more
         check_table_size(n, capacity)
 
         drive = Drive()
@@ -229,7 +227,7 @@ class Simulation:
         self.contacts = Contacts(n, capacity, dev, pair_rolling=cfg.particle_particle.has_rolling_resistance,
                                  wall_rolling=cfg.particle_wall.has_rolling_resistance)
         self.neighbors = NeighborList(
-            model.radius, box, skin=self.skin, contacts=self.contacts, errors=errors, clock=self.clock, device=dev,
+            model.radius, box, skin=self.skin, contacts=self.contacts, device=dev,
             bucket_capacity=cfg.neighbors.bucket_capacity,
         )
         check_periodic_width(cfg, float(np.max(diameters)), self.skin)
@@ -240,7 +238,7 @@ class Simulation:
             penetration_limit=cfg.guard.penetration_limit, device=dev, use_graph=self._use_graph,
         )
         # the forces of t = 0 (velocity Verlet needs them); no history increment
-        self.integrator.compute_forces(drive=self._drive, history_dt=0.0, stats=disabled_stats(dev))
+        self.integrator.initial_forces(drive=self._drive, stats=disabled_stats(dev))
         self._check_errors()
 
     # ------------------------------------------------------------ the step
@@ -316,20 +314,6 @@ class Simulation:
         code = int(codes[np.argmin(step[codes])])  # the first event (each code keeps its own first one)
         i, s, v = int(particle[code]), int(step[code]), float(value[code])
         where = f"at step {s} (t = {s * self.dt:.6g} s), particle {i}"
-        if code == kerr.NEIGHBOR_OVERFLOW:
-            capacity = self.neighbors.capacity
-            raise ContactCapacityError(
-                f"{_ERROR_TEXT[code]} at step {s} (t = {s * self.dt:.6g} s): particle {i} has {int(v)} partners "
-                f"within the cutoff, more than the {capacity} slots of the contact table (other rows may need "
-                f"more); raise neighbors.capacity above {int(v)}, leave it automatic, or reduce the skin",
-                particle=i, needed=int(v), capacity=capacity,
-            )
-        if code == kerr.CELL_OVERFLOW:
-            raise SimulationError(
-                f"{_ERROR_TEXT[code]} {where}: a cell holds {int(v)} particles but its bucket "
-                f"{self.neighbors.grid.bucket_capacity}; set neighbors.bucket_capacity >= {int(v)}. "
-                f"Likely cause: particles piled far above the box height or heavily overlapping"
-            )
         if code == kerr.WALL_PENETRATION:
             detail = f"overlap {v:.3g} radii > limit {self.config.guard.penetration_limit}"
         elif code == kerr.RUNAWAY_SPEED:
@@ -353,6 +337,11 @@ class Simulation:
         p = self.particle_state
         return {"position": p.position, "velocity": p.velocity, "angular_velocity": p.angular_velocity,
                 "force": p.force, "torque": p.torque, "clock": self.clock}
+
+    def set_contact_capacity(self, capacity: int):
+        """Reallocate the pair tables with ``capacity`` slots per row, empty (checkpoint loading)."""
+        self.contacts.resize(capacity, keep=False)
+        self.integrator.drop_graphs()
 
     def resume_at(self, step: int):
         """Set the step counter after the device state (the clock included) was restored (checkpoints)."""
