@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# One GPU-host performance measurement (after the staging steps: warp installed, ~/warp-env.sh sourced):
+# the CUDA-parametrised tests, then the per-kernel profile (tools/profile_step.py) and the benchmark
+# (warpdem bench) of this tree and of a base tree (BASE, default .gpuhost/base: `git archive` of the
+# commit before the perf work), alternated in one session on one card. Everything lands in
+# $OUT/perf.tar.gz (one file: the host returns at most eight).
+#   CASES="mono binary dense" STEPS=2000 WARMUP=1000 bash tools/gpu_perf_session.sh
+set -uo pipefail
+ROOT=$PWD
+OUT=${OUT:-/tmp/out}; R=$OUT/perf; mkdir -p "$R"
+BASE=$(cd "${BASE:-.gpuhost/base}" 2>/dev/null && pwd || true)
+ORIG_PYTHONPATH=${PYTHONPATH:-}
+export PYTHONPATH=$ROOT${ORIG_PYTHONPATH:+:$ORIG_PYTHONPATH} PYTHONUNBUFFERED=1
+CASES=${CASES:-mono binary dense}
+STEPS=${STEPS:-2000}; WARMUP=${WARMUP:-1000}
+if [ -d .gpuhost/py ]; then python3 -m pip install -q --no-index --no-deps .gpuhost/py/*.whl >/dev/null 2>&1; fi
+{ nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv; git log -1 --format=%H 2>/dev/null;
+  command -v ncu nsys || echo "no ncu/nsys on this host"; } > "$R/gpu.txt" 2>&1
+cat "$R/gpu.txt"
+if [ "${RUN_TESTS:-1}" = 1 ]; then
+  timeout ${TEST_LIMIT:-200} python3 -m pytest -q -p no:cacheprovider --continue-on-collection-errors \
+    ${TESTS:-tests/test_neighbors.py tests/test_restitution.py tests/test_container.py} -k cuda 2>&1 | tail -25 \
+    | tee "$R/pytest_cuda.txt"
+fi
+profile() {  # tree label
+  (cd "$1" && PYTHONPATH=$1${ORIG_PYTHONPATH:+:$ORIG_PYTHONPATH} python3 "$ROOT/tools/profile_step.py" \
+     --cases ${PROFILE_CASES:-mono binary} --steps 200 --json "$R/profile_$2.json" 2>&1 | grep -v "^Module" \
+     | tee "$R/profile_$2.txt")
+}
+bench() {  # tree label
+  (cd "$1" && PYTHONPATH=$1${ORIG_PYTHONPATH:+:$ORIG_PYTHONPATH} python3 -m warpdem.bench --device cuda:0 \
+     --cases $CASES --variants ${VARIANTS:-graph} --warmup $WARMUP --steps $STEPS --json "$R/bench_$2.json" 2>&1 \
+     | grep -v "^Module" | tee "$R/bench_$2.txt")
+}
+profile "$ROOT" new
+[ -n "$BASE" ] && profile "$BASE" base
+bench "$ROOT" new
+[ -n "$BASE" ] && bench "$BASE" base
+tar czf "$OUT/perf.tar.gz" -C "$OUT" perf && rm -rf "$R"
