@@ -34,7 +34,7 @@ def one_line_error(capsys):
 
 
 # ------------------------------------------------------------------ configs as people write them
-@pytest.mark.parametrize("path", sorted((ROOT / "configs").glob("*.yaml")), ids=lambda p: p.name)
+@pytest.mark.parametrize("path", sorted([*(ROOT / "configs").glob("*.yaml"), *(ROOT / "configs" / "studies").glob("*.yaml")]), ids=lambda p: p.name)
 def test_every_shipped_config_passes_check(path, capsys):
     assert main(["check", str(path)]) == 0, capsys.readouterr().err
     assert f"config {path}: valid" in capsys.readouterr().out
