@@ -21,14 +21,14 @@ from energy import mechanical_energy
 from util import D
 
 
-def test_vibration_work_balances_mechanical_energy():
+def test_vibration_work_balances_mechanical_energy(device):
     elastic = {"restitution": 1.0, "static_friction": 0.0, "dynamic_friction": 0.0}
     edge = 5 * D - 1e-9
     cfg = {"container": {"size": [edge, edge, 12 * D], "periodic": [True, True], "lid": True},
            "vibration": {"gamma": 3.0, "frequency": 400.0},
            "interactions": {"particle_particle": elastic, "particle_wall": elastic},
            "particles": {"layers": [{"diameter": D, "count": 3}], "delta": 0.002, "jitter": 0.0008, "seed": 2}}
-    sim = warpdem.Simulation(cfg, device="cpu", statistics=True)
+    sim = warpdem.Simulation(cfg, device=device, statistics=True)
     vib = sim.config.vibration
     m = sim.model.mass.numpy()
     e0 = mechanical_energy(sim)

@@ -12,10 +12,10 @@ MU_S, MU_D, E = 0.6, 0.55, 0.9  # the paper's particle-wall coefficients (Table 
 
 
 @pytest.mark.parametrize("tangential_ratio", [5.0, 8.0])
-def test_gross_sliding_impact(tangential_ratio):
+def test_gross_sliding_impact(tangential_ratio, device):
     vn = np.array([0.05, 0.2])
     v_in, v_out, sim = wall_impacts(vn, e=E, phases=10, tangential=tangential_ratio * np.repeat(vn, 10),
-                                    friction=(MU_S, MU_D))
+                                    friction=(MU_S, MU_D), device=device)
     mu_d = sim.config.particle_wall.dynamic_friction
     assert mu_d == MU_D
     expected_dvt = mu_d * (1 + E) * (-v_in[:, 2])
@@ -25,14 +25,14 @@ def test_gross_sliding_impact(tangential_ratio):
     np.testing.assert_allclose(spin, 2.5 * mu_d * (1 + E) * (-v_in[:, 2]) / (0.5 * D), rtol=0.02)
 
 
-def _resting_sphere(v0, *, duration):
+def _resting_sphere(v0, *, duration, device="cpu"):
     cfg = config((20 * D, 4 * D, 4 * D), gravity=9.81, lid=False)
     probe = warpdem.Simulation.from_particles(cfg, positions=[[2 * D, 2 * D, D]], diameters=[D], device="cpu")
     m = probe.model.mass.numpy()[0]
     k_wall = probe.model.wall_stiffness.numpy()[0]
     z = 0.5 * D - m * 9.81 / k_wall  # static overlap: the floor carries the weight from step 0
     sim = warpdem.Simulation.from_particles(cfg, positions=[[2 * D, 2 * D, z]], diameters=[D],
-                                            velocities=[[v0, 0, 0]], device="cpu")
+                                            velocities=[[v0, 0, 0]], device=device)
     times, vx, slip = [], [], []
     steps = int(duration / sim.dt)
     for _ in range(steps // 50):
@@ -44,11 +44,11 @@ def _resting_sphere(v0, *, duration):
     return sim, np.array(times), np.array(vx), np.array(slip)
 
 
-def test_sliding_to_rolling():
+def test_sliding_to_rolling(device):
     v0 = 0.02
     mu_d = warpdem.SimulationConfig().particle_wall.dynamic_friction
     t_roll = 2 * v0 / (7 * mu_d * 9.81)
-    sim, t, vx, slip = _resting_sphere(v0, duration=1.6 * t_roll)
+    sim, t, vx, slip = _resting_sphere(v0, duration=1.6 * t_roll, device=device)
     # deceleration mu_d g while sliding
     sliding = t < 0.8 * t_roll
     decel = -np.polyfit(t[sliding], vx[sliding], 1)[0]

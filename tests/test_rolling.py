@@ -15,7 +15,7 @@ MU_R = 0.2
 G = 9.81
 
 
-def _rolling_sphere(v0, *, duration, mu_r=MU_R):
+def _rolling_sphere(v0, *, duration, mu_r=MU_R, device="cpu"):
     wall = {"restitution": 0.9, "static_friction": 0.6, "dynamic_friction": 0.55, "rolling_resistance": mu_r}
     cfg = config((20 * D, 4 * D, 4 * D), gravity=G, lid=False, pw=wall)
     probe = warpdem.Simulation.from_particles(cfg, positions=[[2 * D, 2 * D, D]], diameters=[D], device="cpu")
@@ -24,7 +24,7 @@ def _rolling_sphere(v0, *, duration, mu_r=MU_R):
     z = 0.5 * D - m * G / k_wall  # static overlap: the floor carries the weight from step 0
     sim = warpdem.Simulation.from_particles(
         cfg, positions=[[2 * D, 2 * D, z]], diameters=[D], velocities=[[v0, 0, 0]],
-        angular_velocities=[[0, v0 / (0.5 * D), 0]], device="cpu", statistics=True,
+        angular_velocities=[[0, v0 / (0.5 * D), 0]], device=device, statistics=True,
     )
     ke0 = sum(sim.kinetic_energy())
     times, vx = [], []
@@ -35,10 +35,10 @@ def _rolling_sphere(v0, *, duration, mu_r=MU_R):
     return sim, ke0, np.array(times), np.array(vx)
 
 
-def test_rolling_sphere_decelerates_at_five_sevenths_mu_r_g_and_stops():
+def test_rolling_sphere_decelerates_at_five_sevenths_mu_r_g_and_stops(device):
     v0 = 0.002
     t_stop = v0 / (5 / 7 * MU_R * G)
-    sim, ke0, t, vx = _rolling_sphere(v0, duration=1.5 * t_stop)
+    sim, ke0, t, vx = _rolling_sphere(v0, duration=1.5 * t_stop, device=device)
     rolling = (t > 0.1 * t_stop) & (t < 0.8 * t_stop)
     decel = -np.polyfit(t[rolling], vx[rolling], 1)[0]
     assert decel == pytest.approx(5 / 7 * MU_R * G, rel=0.02)
@@ -54,14 +54,14 @@ def test_rolling_sphere_decelerates_at_five_sevenths_mu_r_g_and_stops():
     assert abs(budget["energy_residual"]) < 1e-4 * lost
 
 
-def test_without_rolling_resistance_the_sphere_keeps_rolling():
+def test_without_rolling_resistance_the_sphere_keeps_rolling(device):
     v0 = 0.002
-    sim, _, _, vx = _rolling_sphere(v0, duration=0.3 * v0 / (5 / 7 * MU_R * G), mu_r=0.0)
+    sim, _, _, vx = _rolling_sphere(v0, duration=0.3 * v0 / (5 / 7 * MU_R * G), mu_r=0.0, device=device)
     assert np.abs(vx - v0).max() < 1e-3 * v0
     assert sim.statistics.sample().rolling_work.sum() == 0.0
 
 
-def test_spinning_pair_conserves_angular_momentum_and_rolling_moment_acts():
+def test_spinning_pair_conserves_angular_momentum_and_rolling_moment_acts(device):
     """Head-on pair with opposite spins: the rolling moments are an internal couple, and they brake
     the relative rotation (which a wrong sign on the partner's moment would not conserve)."""
 
@@ -72,7 +72,7 @@ def test_spinning_pair_conserves_angular_momentum_and_rolling_moment_acts():
         sim = warpdem.Simulation.from_particles(
             cfg, positions=[[x - 0.5 * D - 1e-7, x, x], [x + 0.5 * D + 1e-7, x, x]], diameters=[D, D],
             velocities=[[0.05, 0, 0], [-0.05, 0, 0]], angular_velocities=[[0, 300.0, 0], [0, -300.0, 0]],
-            device="cpu",
+            device=device,
         )
         m = sim.model.mass.numpy()
         inertia = 0.4 * m * (0.5 * D) ** 2

@@ -11,14 +11,14 @@ from impacts import pair_impacts
 from util import D, config
 
 
-def _pair(e, *, friction=(0.0, 0.0), tangential=0.0, ratio=1.0):
+def _pair(e, *, friction=(0.0, 0.0), tangential=0.0, ratio=1.0, device="cpu"):
     pp = {"restitution": e, "static_friction": friction[0], "dynamic_friction": friction[1]}
     cfg = config((8 * D, 8 * D, 8 * D), pp=pp)
     d2 = D / ratio
     pos = [[3 * D, 4 * D, 4 * D], [3 * D + 0.5 * (D + d2) + 1e-7, 4 * D, 4 * D]]
     vel = [[0.3, tangential, 0.0], [-0.1, -tangential, 0.0]]
     sim = warpdem.Simulation.from_particles(cfg, positions=pos, diameters=[D, d2], velocities=vel,
-                                            species=[0, 1], device="cpu", statistics=True)
+                                            species=[0, 1], device=device, statistics=True)
     return sim
 
 
@@ -27,9 +27,10 @@ def _ke(sim):
 
 
 @pytest.mark.parametrize("e", [0.5, 0.9])
-def test_head_on_dissipation_equals_kinetic_energy_lost_over_onset_phases(e):
+def test_head_on_dissipation_equals_kinetic_energy_lost_over_onset_phases(e, device):
     """75 head-on pairs (large species 0, small species 1), each starting contact at its own phase of the step."""
-    v_in, v_out, m, sim = pair_impacts([0.01, 0.1, 1.0], e=e, ratio=2.0, statistics=True, species=(0, 1))
+    v_in, v_out, m, sim = pair_impacts([0.01, 0.1, 1.0], e=e, ratio=2.0, statistics=True, species=(0, 1),
+                                       device=device)
     k = len(m) // 2
     sample = sim.statistics.sample()
     mu = m[:k] * m[k:] / (m[:k] + m[k:])
@@ -44,9 +45,9 @@ def test_head_on_dissipation_equals_kinetic_energy_lost_over_onset_phases(e):
     assert sample.pair_collisions_by_type == {(0, 0): 0, (0, 1): k, (1, 1): 0}
 
 
-def test_sliding_impact_shear_work_equals_tangential_and_rotational_loss():
+def test_sliding_impact_shear_work_equals_tangential_and_rotational_loss(device):
     e = 0.9
-    sim = _pair(e, friction=(0.5, 0.45), tangential=1.0)  # v_t/v_n = 5: slides throughout
+    sim = _pair(e, friction=(0.5, 0.45), tangential=1.0, device=device)  # v_t/v_n = 5: slides throughout
     m = sim.model.mass.numpy()
     mu = m[0] * m[1] / m.sum()
     ke0 = _ke(sim)
@@ -62,7 +63,7 @@ def test_sliding_impact_shear_work_equals_tangential_and_rotational_loss():
     assert sample.dissipated_work.sum() == pytest.approx(lost, rel=1e-9)
 
 
-def test_wall_collisions_are_counted_exactly_and_chatter_counts_each_closing():
+def test_wall_collisions_are_counted_exactly_and_chatter_counts_each_closing(device):
     # N spheres fired one after another at the floor, gravity off
     n = 7
     cfg = config((30 * D, 4 * D, 6 * D), lid=False)
@@ -70,7 +71,7 @@ def test_wall_collisions_are_counted_exactly_and_chatter_counts_each_closing():
     v = np.zeros((n, 3))
     v[:, 2] = -0.05
     sim = warpdem.Simulation.from_particles(cfg, positions=x, diameters=np.full(n, D), velocities=v,
-                                            device="cpu", statistics=True)
+                                            device=device, statistics=True)
     sim.step(8000)  # the last sphere starts 14 um up at 0.05 m/s: ~4100 steps to arrive
     sample = sim.statistics.sample()
     assert np.all(sim.state()["velocity"][:, 2] > 0), "every sphere has bounced"
@@ -78,7 +79,7 @@ def test_wall_collisions_are_counted_exactly_and_chatter_counts_each_closing():
     # a sphere bouncing on the floor under gravity: every closing after a flight is a new collision
     cfg = config((6 * D,) * 3, gravity=9.81, lid=False)
     sim = warpdem.Simulation.from_particles(cfg, positions=[[3 * D, 3 * D, 0.5 * D + 2e-7]], diameters=[D],
-                                            device="cpu", statistics=True)
+                                            device=device, statistics=True)
     closings, was_open = 0, False
     for _ in range(20_000):  # counted from the position (floor overlap r - z > 0), not the kernel's table
         sim.step(1)
@@ -102,14 +103,14 @@ RESIDUAL_LIMIT = 5e-6
 
 
 @pytest.mark.parametrize("case", LAYER_CASES)
-def test_vibrated_layer_energy_balance_closes_and_series_add_up(case):
+def test_vibrated_layer_energy_balance_closes_and_series_add_up(case, device):
     edge = 5 * D - 1e-9
     cfg = {"container": {"size": [edge, edge, 12 * D], "periodic": [True, True], "lid": False},
            "vibration": {"gamma": 3.0, "frequency": 400.0},
            "interactions": {name: dict(LAYER_CASES[case]) for name in ("particle_particle", "particle_wall")},
            "particles": {"layers": [{"diameter": D, "count": 2}, {"diameter": 0.5 * D, "count": 2, "species": 1}],
                          "delta": 0.004, "jitter": 0.0015, "seed": 4}}
-    sim = warpdem.Simulation(cfg, device="cpu", statistics=True)
+    sim = warpdem.Simulation(cfg, device=device, statistics=True)
     recorder = StatisticsRecorder(sim.statistics)
     per_cycle = 16
     stored0 = sim.stored_elastic_energy()

@@ -29,8 +29,8 @@ def _ke(m, v):
 
 @pytest.mark.parametrize("model", ["hysteretic", "spring_dashpot"])
 @pytest.mark.parametrize("e", [0.5, 0.9, 1.0])
-def test_wall_collision_work_equals_kinetic_energy_lost_at_every_onset_phase(model, e):
-    v_in, v_out, sim = wall_impacts(SPEEDS, e=e, model=model, statistics=True)
+def test_wall_collision_work_equals_kinetic_energy_lost_at_every_onset_phase(model, e, device):
+    v_in, v_out, sim = wall_impacts(SPEEDS, e=e, model=model, statistics=True, device=device)
     m = sim.model.mass.numpy()
     ke_in = _ke(m, v_in)
     lost = ke_in - _ke(m, v_out)
@@ -46,8 +46,8 @@ def test_wall_collision_work_equals_kinetic_energy_lost_at_every_onset_phase(mod
 
 @pytest.mark.parametrize("model", ["hysteretic", "spring_dashpot"])
 @pytest.mark.parametrize("e", [0.5, 0.9, 1.0])
-def test_pair_collision_work_equals_kinetic_energy_lost_at_every_onset_phase(model, e):
-    v_in, v_out, m, sim = pair_impacts(SPEEDS, e=e, ratio=2.0, model=model, statistics=True)
+def test_pair_collision_work_equals_kinetic_energy_lost_at_every_onset_phase(model, e, device):
+    v_in, v_out, m, sim = pair_impacts(SPEEDS, e=e, ratio=2.0, model=model, statistics=True, device=device)
     k = len(m) // 2
     lost_each = _ke(m, v_in) - _ke(m, v_out)
     lost = lost_each[:k] + lost_each[k:]
@@ -59,7 +59,7 @@ def test_pair_collision_work_equals_kinetic_energy_lost_at_every_onset_phase(mod
     print(f"{model} e={e} pairs: worst |W_diss - lost|/KE_rel {mismatch.max():.2e}")
 
 
-def test_per_particle_and_per_species_work_match_kinetic_energy_lost_by_each():
+def test_per_particle_and_per_species_work_match_kinetic_energy_lost_by_each(device):
     """Attribution against states: wall impacts put all of their work on their sphere, a pair
     half on each; per species, the booked sums equal the kinetic energy each group lost."""
     rng = np.random.default_rng(7)
@@ -85,7 +85,7 @@ def test_per_particle_and_per_species_work_match_kinetic_energy_lost_by_each():
     species = np.concatenate([np.zeros(n_wall), np.r_[np.ones(n_pair // 2), np.zeros(n_pair // 2)],
                               np.ones(n_pair)]).astype(int)
     sim = warpdem.Simulation.from_particles(cfg, positions=pos, diameters=np.full(len(pos), D), velocities=vel,
-                                            species=species, device="cpu", statistics=True)
+                                            species=species, device=device, statistics=True)
     m = sim.model.mass.numpy()
     inertia = 0.4 * m * (0.5 * D) ** 2
 
@@ -106,7 +106,7 @@ def test_per_particle_and_per_species_work_match_kinetic_energy_lost_by_each():
     # integrator's work differ at second order: measured 1.5e-5 of the pair's loss
     a, b = np.arange(n_wall, n_wall + n_pair), np.arange(n_wall + n_pair, n_wall + 2 * n_pair)
     np.testing.assert_allclose(w[a] + w[b], lost[a] + lost[b], rtol=5e-5)
-    np.testing.assert_array_equal(w[a], w[b])
+    np.testing.assert_array_equal(w[a], w[b])  # on every device: one contact per sphere, no atomic ordering
     assert np.all(lost[a] + lost[b] > 0) and np.all(sample.sliding_work >= 0)
     # per species: the booked species sums against the species' loss, halves of mixed pairs split
     expected = np.zeros(2)

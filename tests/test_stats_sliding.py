@@ -14,14 +14,14 @@ from impacts import wall_impacts
 from util import D, config
 
 
-def test_sliding_work_is_the_whole_loss_of_elastic_grazing_impacts():
+def test_sliding_work_is_the_whole_loss_of_elastic_grazing_impacts(device):
     """e = 1: the normal law returns its energy, so friction is the only loss of each impact."""
     vn = np.array([0.05, 0.2])
     phases = 13
     # v_t / v_n = 0.5 sticks part of the time, 8 slides throughout
     for ratio in (0.5, 8.0):
         v_in, v_out, sim = wall_impacts(vn, e=1.0, phases=phases, tangential=ratio * np.repeat(vn, phases),
-                                        friction=(0.6, 0.55), statistics=True)
+                                        friction=(0.6, 0.55), statistics=True, device=device)
         m = sim.model.mass.numpy()
         inertia = 0.4 * m * (0.5 * D) ** 2
         s = sim.state()
@@ -38,7 +38,7 @@ def test_sliding_work_is_the_whole_loss_of_elastic_grazing_impacts():
               f"W_shear / W_slide {np.min(shear / slide):.3f}..{np.max(shear / slide):.3f}")
 
 
-def test_sliding_to_rolling_sliding_work_is_the_loss_and_eq17_keeps_counting_after():
+def test_sliding_to_rolling_sliding_work_is_the_loss_and_eq17_keeps_counting_after(device):
     """A sphere launched sliding on the floor loses 2/7 of its kinetic energy to friction, all of it
     while sliding; once it rolls the contact sticks: W_slide stops, W_diss stays flat, but Eq. 17
     keeps accumulating the ringing of the sticking spring."""
@@ -48,7 +48,7 @@ def test_sliding_to_rolling_sliding_work_is_the_loss_and_eq17_keeps_counting_aft
     m = probe.model.mass.numpy()[0]
     z = 0.5 * D - m * g / probe.model.wall_stiffness.numpy()[0]  # static overlap: rests from step 0
     sim = warpdem.Simulation.from_particles(cfg, positions=[[2 * D, 2 * D, z]], diameters=[D],
-                                            velocities=[[v0, 0, 0]], device="cpu", statistics=True)
+                                            velocities=[[v0, 0, 0]], device=device, statistics=True)
     mu_d = sim.config.particle_wall.dynamic_friction
     t_roll = 2 * v0 / (7 * mu_d * g)
     ke0 = sum(sim.kinetic_energy())
