@@ -1,7 +1,17 @@
-"""Checkpoint and restart: a resumed CPU run is bitwise identical to an uninterrupted one."""
+"""Checkpoint and restart: a resumed CPU run is bitwise identical to an uninterrupted one.
+
+On CUDA the force and statistics sums are atomics and the cell list is filled by atomics, so
+their order (and, with three or more terms, their round-off) changes from run to run: two
+uninterrupted GPU runs need not agree bitwise, and a collision sequence amplifies the difference.
+There the checkpoint round trip is still checked bitwise (save, load into a fresh simulation,
+save again: every array equal), and the resumed run against the uninterrupted one over a few
+steps, before round-off can grow, to a tolerance far below what a lost contact history gives.
+The driver test (kill during a checkpoint write) is host logic over the same calls: CPU only.
+"""
 
 import numpy as np
 import pytest
+import warp as wp
 
 import warpdem
 from warpdem.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
@@ -14,7 +24,7 @@ CFG = {"container": {"size": [6 * D, 6 * D, 10 * D]}, "vibration": {"gamma": 3.0
        "neighbors": {"skin": 1e-6}}  # small skin: the window crosses several rebuilds
 
 
-def _agitated(rolling=0.0):
+def _agitated(rolling=0.0, device="cpu"):
     """The lattice of CFG with random velocities (0.05 m/s), so that particles move apart."""
     from warpdem.layers import particles_from_config
 
@@ -25,19 +35,65 @@ def _agitated(rolling=0.0):
     p = particles_from_config(cfg)
     v = np.random.default_rng(3).normal(0, 0.05, p["positions"].shape)
     return warpdem.Simulation.from_particles(cfg, positions=p["positions"], diameters=p["diameters"],
-                                             velocities=v, species=p["species"], device="cpu", statistics=True)
+                                             velocities=v, species=p["species"], device=device, statistics=True)
+
+
+def _differing_arrays(a, b):
+    """Names of the arrays (metadata included) that differ between two checkpoint files."""
+    with np.load(a) as x, np.load(b) as y:
+        assert sorted(x.files) == sorted(y.files)
+        return [name for name in x.files if not np.array_equal(x[name], y[name])]
+
+
+#: CUDA (module docstring): the checkpoint is taken at CUDA_SAVE_STEP, while ~45 pair contacts are
+#: closed, and the resumed run is compared with the uninterrupted one CUDA_STEPS steps later:
+#: largest position difference [d] and velocity difference [of the largest speed]. Reordered sums
+#: differ at ~1e-16; a history array lost on loading (zeroed, or the overlaps halved) gives, measured
+#: on CPU from that checkpoint, 1.8e-7 to 1e-4 d and 1.2e-3 to 0.33 (the rolling torque the least).
+CUDA_SAVE_STEP = 250
+CUDA_STEPS = 20
+CUDA_POSITION_TOLERANCE = 1e-9
+CUDA_VELOCITY_TOLERANCE = 1e-9
+
+
+def _save_and_resume(tmp_path, rolling, device, step):
+    """(first, resumed): a run stepped to ``step`` and checkpointed, and a fresh one loaded from it."""
+    first = _agitated(rolling, device)
+    first.step(step)
+    save_checkpoint(first, tmp_path / "c.npz")
+    resumed = _agitated(rolling, device)
+    meta = load_checkpoint(resumed, tmp_path / "c.npz")
+    assert meta["step"] == step and resumed.steps == step
+    # on every device: the round trip restores every checkpointed array bit for bit
+    save_checkpoint(resumed, tmp_path / "again.npz")
+    assert _differing_arrays(tmp_path / "c.npz", tmp_path / "again.npz") == []
+    return first, resumed
 
 
 @pytest.mark.parametrize("rolling", [0.0, 0.2])
-def test_resume_is_bitwise_identical(tmp_path, rolling):
-    reference = _agitated(rolling)
+def test_resume_is_bitwise_identical(tmp_path, rolling, device):
+    if not wp.get_device(device).is_cpu:
+        # CUDA: atomics reorder the sums (module docstring), so the resumed run matches the
+        # uninterrupted one (first, continued) to round-off over a few steps, not bitwise
+        first, resumed = _save_and_resume(tmp_path, rolling, device, CUDA_SAVE_STEP)
+        assert first.open_contacts()[1].sum() > 20, "the checkpoint must hold closed contacts"
+        first.step(CUDA_STEPS)
+        resumed.step(CUDA_STEPS)
+        a, b = first.state(), resumed.state()
+        drift = np.abs(a["position_unwrapped"] - b["position_unwrapped"]).max() / D
+        kick = np.abs(a["velocity"] - b["velocity"]).max() / np.abs(a["velocity"]).max()
+        print(f"{device}: resumed against uninterrupted after {CUDA_STEPS} steps: positions {drift:.1e} d, "
+              f"velocities {kick:.1e}")
+        assert drift < CUDA_POSITION_TOLERANCE and kick < CUDA_VELOCITY_TOLERANCE, (drift, kick)
+        rebuilds = resumed.neighbor_rebuilds
+        resumed.step(3500)  # and it runs on across rebuilds, booking its work
+        assert resumed.neighbor_rebuilds > rebuilds + 2
+        if rolling:
+            assert resumed.statistics.sample().rolling_work.sum() > 0
+        return
+    reference = _agitated(rolling, device)
     reference.step(6000)
-    first = _agitated(rolling)
-    first.step(2500)
-    save_checkpoint(first, tmp_path / "c.npz")
-    resumed = _agitated(rolling)
-    meta = load_checkpoint(resumed, tmp_path / "c.npz")
-    assert meta["step"] == 2500 and resumed.steps == 2500
+    _, resumed = _save_and_resume(tmp_path, rolling, device, 2500)
     resumed.step(3500)
     assert reference.neighbor_rebuilds > 2, "the run must cross neighbour-list rebuilds"
     a, b = reference.state(), resumed.state()
