@@ -1,8 +1,10 @@
 """The benchmark's protocol on a CPU-sized layer: settled before timing, cycle pieces in order."""
 
+import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
-from warpdem.bench import measure
+from warpdem.bench import _mixed_particles, measure
 
 
 def test_bench_settles_the_layer_and_times_cycle_pieces():
@@ -24,3 +26,35 @@ def test_dense_case_presses_every_lattice_neighbour():
     assert row["particles"] == 10 * 10 * 7
     # periodic sides: 4 lateral contacts each, plus 6 vertical contacts per 7-sphere column
     assert row["contacts_per_particle"] == pytest.approx(4 + 2 * 6 / 7, abs=0.01)
+
+
+def _contacting_pairs(positions, diameters, width):
+    """Index pairs (i < j) of overlapping spheres, lateral sides periodic with period ``width``."""
+    y = positions.copy()
+    y[:, :2] = np.mod(y[:, :2], width)
+    y[:, 2] -= y[:, 2].min()
+    tree = cKDTree(y, boxsize=[width, width, 3 * y[:, 2].max() + 1])
+    pairs = tree.query_pairs(diameters.max(), output_type="ndarray")
+    dx = y[pairs[:, 0]] - y[pairs[:, 1]]
+    dx[:, :2] -= width * np.round(dx[:, :2] / width)
+    reach = 0.5 * (diameters[pairs[:, 0]] + diameters[pairs[:, 1]])
+    return pairs[np.einsum("ij,ij->i", dx, dx) < reach**2]
+
+
+@pytest.mark.parametrize("case, edge", [("mixed", 0.0012), ("binary_mixed", 0.0008)])
+def test_mixed_case_is_a_contact_dense_bed_in_scrambled_order(case, edge):
+    positions, diameters, species, width = _mixed_particles(case, edge)
+    pairs = _contacting_pairs(positions, diameters, width)
+    n = len(diameters)
+    # scrambled: partners are random gathers. The mean index distance of contacting pairs is n/3
+    # for a random order; a spatially ordered set (the lattice cases) gives a few rows of a layer
+    assert np.abs(pairs[:, 0] - pairs[:, 1]).mean() > 0.25 * n
+    if case == "binary_mixed":  # both species, mixed through the bed (not in layers)
+        assert set(np.unique(species)) == {0, 1}
+        top = positions[:, 2] > np.median(positions[:, 2])
+        assert 0.5 < np.mean(species[top] == 1) / np.mean(species[~top] == 1) < 2.0
+    # the bench protocol (settled at rest, vibration on, timed): at least 4 closed contacts per particle
+    row = measure(case, edge, "cpu", warmup=10, steps=20, settle=2.0e-4)
+    assert row["particles"] == n
+    assert row["contacts_per_particle"] >= 4.0
+    assert 2 * len(pairs) / n >= 4.0  # already in the built packing

@@ -15,18 +15,30 @@ expensive state of a cycle. ``--cycles C`` then also times C whole drive cycles 
 Reports particle-steps per second, contacts per particle, neighbour-list rebuilds
 and device memory per particle. ``--edge`` shrinks the box (same layer recipe) for
 CPU-sized runs. Timings exclude compilation and settling.
+
+Cases: ``mono`` and ``binary``, the paper's column-stacked lattice layers; ``dense``, a simple
+cubic lattice with every neighbour pressed; ``mixed`` and ``binary_mixed``, the same particle
+sets as ``mono`` and ``binary`` in a random bed at rest under gravity (about 5 closed contacts
+per particle) with the particle order scrambled, so that partner reads are random gathers: the
+realistic state of a vibrated layer. Their packing is built on the host before the timing (a
+random tile of about 12 d repeated across the box: 3 s mono, 18 s binary on a 2-core machine;
+cached per process, so the variants of a case reuse it).
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import itertools
 import json
 import time
 
 import numpy as np
 import warp as wp
+from scipy.spatial import cKDTree
 
+from .config import SimulationConfig
+from .materials import series, sphere_mass, wall_loading_stiffness
 from .simulation import Simulation
 
 D1, D2 = 1.6e-4, 8.0e-5
@@ -35,12 +47,19 @@ LAYERS = {
     "mono": [{"diameter": D1, "count": 7}],
     "binary": [{"diameter": D1, "count": 5}, {"diameter": D2, "count": 4, "species": 1}],
 }
-#: Benchmark cases: the paper's layers, and "dense": 7 layers of 0.16 mm spheres on a simple cubic
+#: Benchmark cases: the paper's layers; "dense": 7 layers of 0.16 mm spheres on a simple cubic
 #: lattice, lateral sides periodic, every lattice neighbour pressed by 1e-7 d, so ~6 open contacts
 #: per particle from the first step (a contact-dense stand-in for a randomised layer, for the cost
-#: of contacts and their statistics).
-CASES = (*LAYERS, "dense")
+#: of contacts and their statistics); "mixed" / "binary_mixed": the particles of "mono" / "binary"
+#: (same counts per box, to a tile's rounding) in a random bed at rest, indices scrambled (_mixed_particles).
+MIXED = {"mixed": "mono", "binary_mixed": "binary"}
+CASES = (*LAYERS, "dense", *MIXED)
 DENSE_SQUEEZE = 1.0e-7  # relative overlap of lattice neighbours in the "dense" case
+#: Lateral width of the random tile the mixed beds repeat [large diameters]; a box edge holds
+#: round(edge / (MIXED_TILE d)) tiles a side (at least one).
+MIXED_TILE = 12.0
+#: FIRE iterations of the mixed beds: (load / weight, iterations), compaction then relaxation.
+MIXED_SCHEDULE = ((1.0e4, 1000), *((10.0 ** (4.0 - 0.5 * k), 300) for k in range(1, 9)), (1.0, 500))
 
 
 def _dense_particles(edge: float):
@@ -52,8 +71,120 @@ def _dense_particles(edge: float):
     return np.column_stack([x.ravel(), y.ravel(), zz.ravel()]), side * spacing
 
 
+def _soft_sphere_bed(d, width, stiffness, wall_stiffness, weight, rng, repeats=1):
+    """A random bed of spheres in static equilibrium on a floor, lateral sides periodic (units: the
+    largest diameter and its pair stiffness; returns positions (N, 3)).
+
+    Frictionless linear springs (``stiffness(di, dj)``, ``wall_stiffness(d)``), minimised with FIRE
+    (Bitzek et al. 2006) from random positions at packing fraction 0.62: compacted under 1e4 x the
+    weight ``weight``, then relaxed through decreasing loads down to the real weight
+    (``MIXED_SCHEDULE``, its iterations times ``repeats``), so that the overlaps end at the scale
+    the weight sets (a few 1e-6 d) with the contact network of a jammed bed: the Simulation starts
+    at rest in that network. Overlaps much larger than the weight's scale would throw the bed apart.
+    """
+    n = len(d)
+    r = 0.5 * d
+    dmax = float(d.max())
+    height = float(np.sum(np.pi / 6.0 * d**3)) / (width**2 * 0.62)
+    x = np.column_stack([rng.random(n) * width, rng.random(n) * width, r + rng.random(n) * (height - d)])
+    inertia = d[:, None]  # FIRE's masses: any positive choice; this one gives all contacts one frequency
+    k_wall = wall_stiffness(d)
+    skin = 0.1 * dmax
+    lists = {}
+
+    def neighbours():
+        y = x.copy()
+        y[:, :2] = np.mod(y[:, :2], width)
+        y[:, :2] = np.where(y[:, :2] >= width, 0.0, y[:, :2])  # cKDTree wants [0, width)
+        y[:, 2] = np.clip(y[:, 2], 0.0, None) + dmax
+        tree = cKDTree(y, boxsize=[width, width, 2.0 * y[:, 2].max() + 10.0 * dmax])
+        pairs = tree.query_pairs(dmax + skin, output_type="ndarray")
+        dy = y[pairs[:, 0]] - y[pairs[:, 1]]
+        dy[:, :2] -= width * np.round(dy[:, :2] / width)
+        pairs = pairs[np.einsum("ij,ij->i", dy, dy) < (r[pairs[:, 0]] + r[pairs[:, 1]] + skin) ** 2]
+        i, j = pairs[:, 0], pairs[:, 1]
+        lists.update(i=i, j=j, reach=r[i] + r[j], k=stiffness(d[i], d[j]), reference=x.copy())
+
+    def forces(load):
+        i, j = lists["i"], lists["j"]
+        dx = x[i] - x[j]
+        dx[:, :2] -= width * np.round(dx[:, :2] / width)
+        dist = np.sqrt(np.einsum("ij,ij->i", dx, dx))
+        f = dx * (lists["k"] * np.maximum(lists["reach"] - dist, 0.0) / dist)[:, None]
+        F = np.empty_like(x)
+        for a in range(3):
+            F[:, a] = np.bincount(i, f[:, a], n) - np.bincount(j, f[:, a], n)
+        F[:, 2] += k_wall * np.maximum(r - x[:, 2], 0.0) - load * weight
+        return F
+
+    neighbours()
+    v = np.zeros_like(x)
+    dt, alpha, downhill = 0.1, 0.1, 0  # FIRE's step, mixing, and steps since the last stop
+    for load, iterations in MIXED_SCHEDULE:
+        for _ in range(iterations * repeats):
+            F = forces(load)
+            a = F / inertia
+            if np.sum(F * v) > 0.0:  # FIRE: steer the velocity along the force, speed up
+                v = (1.0 - alpha) * v + alpha * a * (np.linalg.norm(v) / max(np.linalg.norm(a), 1e-300))
+                downhill += 1
+                if downhill > 5:
+                    dt, alpha = min(1.1 * dt, 1.0), 0.99 * alpha
+            else:  # going uphill: stop, step back half a step, slow down
+                x -= 0.5 * dt * v
+                v[:] = 0.0
+                dt, alpha, downhill = 0.5 * dt, 0.1, 0
+            v += a * dt
+            x += v * dt
+            if np.abs(x - lists["reference"]).max() > 0.5 * skin:
+                neighbours()
+    x[:, :2] = np.mod(x[:, :2], width)
+    x[:, :2] = np.where(x[:, :2] >= width, 0.0, x[:, :2])  # np.mod of a tiny negative can round to width
+    return x
+
+
+@functools.lru_cache(maxsize=8)
+def _mixed_tile(layer: str, width: float, seed: int = 1):
+    """One periodic tile of the random bed of ``layer``'s particle set: (positions [m], diameters [m],
+    species), the recipe's counts per area. Cached: the variants of a case reuse it."""
+    cfg = SimulationConfig()
+    particle, wall = cfg.particle_material, cfg.wall_material
+    d_list, species = [], []
+    for layer_spec in LAYERS[layer]:
+        d = layer_spec["diameter"]
+        count = int(round(layer_spec["count"] * (width / (d * 1.002)) ** 2))  # the recipe's delta 0.002
+        d_list.append(np.full(count, d))
+        species.append(np.full(count, layer_spec.get("species", 0)))
+    diameters = np.concatenate(d_list)
+    species = np.concatenate(species)
+    k0 = series(particle.youngs_modulus * D1, particle.youngs_modulus * D1)  # the large pair's K_l
+    weight = sphere_mass(diameters, particle.density) * cfg.gravity / (k0 * D1)
+    x = _soft_sphere_bed(
+        diameters / D1, width / D1,
+        lambda a, b: series(particle.youngs_modulus * a, particle.youngs_modulus * b) * D1 / k0,
+        lambda a: wall_loading_stiffness(a * D1, particle, wall) / k0,
+        weight, np.random.default_rng(seed), repeats=len(LAYERS[layer]))  # a binary mix relaxes slower
+    return x * D1, diameters, species
+
+
+def _mixed_particles(case: str, edge: float, seed: int = 1):
+    """(positions, diameters, species, width) of a mixed case: ``round(edge / tile)`` tiles a side,
+    the whole set in a random order (a seeded permutation)."""
+    tiles = max(1, int(round(edge / (MIXED_TILE * D1))))
+    width = edge / tiles
+    x, d, s = _mixed_tile(MIXED[case], width)
+    shifts = np.array([(a * width, b * width, 0.0) for a in range(tiles) for b in range(tiles)])
+    positions = (x[None, :, :] + shifts[:, None, :]).reshape(-1, 3)
+    order = np.random.default_rng(seed).permutation(len(positions))
+    return positions[order], np.tile(d, tiles * tiles)[order], np.tile(s, tiles * tiles)[order], edge
+
+
 def build(case: str, edge: float, device, gamma=4.0, frequency=40.0, use_graph=True, statistics=False):
     vibration = {"gamma": gamma, "frequency": frequency}
+    if case in MIXED:
+        positions, diameters, species, width = _mixed_particles(case, edge)
+        config = {"container": {"size": [width, width, 0.12], "periodic": [True, True]}, "vibration": vibration}
+        return Simulation.from_particles(config, positions=positions, diameters=diameters, species=species,
+                                         device=device, use_graph=use_graph, statistics=statistics)
     if case == "dense":
         positions, width = _dense_particles(edge)
         config = {"container": {"size": [width, width, 0.12], "periodic": [True, True]}, "vibration": vibration}
@@ -98,6 +229,7 @@ def measure(case, edge, device, warmup, steps, variant="graph", settle=2.0e-3, c
     t0 = time.perf_counter()
     before = _device_bytes(device)
     sim = build(case, edge, device, use_graph=variant != "nograph", statistics=variant == "stats")
+    built = time.perf_counter() - t0
     if settle > 0:
         sim.settle(settle, damping_rate=3000.0)
     sim.step(warmup)
@@ -137,6 +269,7 @@ def measure(case, edge, device, warmup, steps, variant="graph", settle=2.0e-3, c
         "rebuilds": rebuilds,
         "bytes_per_particle": sim.memory_bytes() / sim.n,
         "measured_device_bytes_per_particle": measured,
+        "build_s": built,
         "setup_and_warmup_s": setup,
         "graph": sim.uses_graph,
         "settle_s": settle,
@@ -173,14 +306,14 @@ def main(argv=None):
     args = parser.parse_args(argv)
     wp.config.log_level = wp.LOG_WARNING
     rows = []
-    header = f"{'case':8s} {'variant':8s} {'edge m':>7s} {'N':>8s} {'p-steps/s':>11s} {'steps/s':>9s} {'contacts/p':>10s} " \
-             f"{'rebuilds':>8s} {'B/particle':>10s} {'GPU B/p':>8s}  device"
+    header = f"{'case':12s} {'variant':8s} {'edge m':>7s} {'N':>8s} {'p-steps/s':>11s} {'steps/s':>9s} " \
+             f"{'contacts/p':>10s} {'rebuilds':>8s} {'B/particle':>10s} {'GPU B/p':>8s}  device"
     print(header, flush=True)
     for case, edge, variant in itertools.product(args.cases, args.edge, args.variants):
         r = measure(case, edge, args.device, args.warmup, args.steps, variant, settle=args.settle,
                     cycles=args.cycles, chunks=args.chunks, report=_print_piece)
         rows.append(r)
-        print(f"{r['case']:8s} {r['variant']:8s} {r['edge_m']:7.4f} {r['particles']:8d} "
+        print(f"{r['case']:12s} {r['variant']:8s} {r['edge_m']:7.4f} {r['particles']:8d} "
               f"{r['particle_steps_per_s']:11.3e} {r['steps_per_s']:9.1f} {r['contacts_per_particle']:10.2f} "
               f"{r['rebuilds']:8d} {r['bytes_per_particle']:10.0f} "
               f"{(r['measured_device_bytes_per_particle'] or 0):8.0f}  {r['device']}", flush=True)
