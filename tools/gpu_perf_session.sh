@@ -24,7 +24,7 @@ if [ "${RUN_TESTS:-1}" = 1 ]; then
 fi
 profile() {  # tree label
   (cd "$1" && PYTHONPATH=$1${ORIG_PYTHONPATH:+:$ORIG_PYTHONPATH} python3 "$ROOT/tools/profile_step.py" \
-     --cases ${PROFILE_CASES:-mono binary} --steps 200 --json "$R/profile_$2.json" 2>&1 | grep -v "^Module" \
+     --cases ${PROFILE_CASES:-mono binary} ${PROFILE_ARGS:---steps 200} --json "$R/profile_$2.json" 2>&1 | grep -v "^Module" \
      | tee "$R/profile_$2.txt")
 }
 bench() {  # tree label
