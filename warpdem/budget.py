@@ -19,7 +19,7 @@ from .layers import lattice_particle_count, load_particle_file, particles_from_c
 from .limits import check_particle_count, check_periodic_width, check_run_steps, check_table_size
 from .materials import automatic_time_step, shortest_contact_duration
 from .contacts import table_bytes
-from .neighbors import estimate_capacity
+from .neighbors import INITIAL_CAPACITY, estimate_capacity
 
 #: Particle-steps per second of the CPU kernels, measured on a 2-core machine (docs/performance.md).
 CPU_PARTICLE_STEPS_PER_S = 3.0e6
@@ -43,8 +43,10 @@ class Estimate:
     """Derived sizes of a run, from the config alone (no device allocation).
 
     sizes, counts: distinct diameters [m] and how many particles have each; contact_time: the
-    shortest loading contact time [s]; dt [s]; skin [m]; capacity: contact partners per
-    particle; device_bytes: state and contact tables; steps: of vibration (None: no run length).
+    shortest loading contact time [s]; dt [s]; skin [m]; capacity: contact slots per particle in
+    the densest packing (the most the rows grow to, the memory bound); start_capacity: the slots
+    the rows start with; device_bytes: state and contact tables at ``capacity`` (an upper bound);
+    steps: of vibration (None: no run length).
     """
 
     particles: int
@@ -56,6 +58,7 @@ class Estimate:
     capacity: int
     device_bytes: int
     steps: int | None
+    start_capacity: int = INITIAL_CAPACITY
 
     @property
     def cpu_seconds(self) -> float | None:
@@ -93,7 +96,8 @@ def estimate(config) -> Estimate:
     check_table_size(n, capacity)
     memory = state_bytes(n, capacity, config.particle_particle.has_rolling_resistance,
                          config.particle_wall.has_rolling_resistance)
-    return Estimate(n, sizes, counts, t_c, dt, skin, capacity, memory, run_steps(config, dt))
+    return Estimate(n, sizes, counts, t_c, dt, skin, capacity, memory, run_steps(config, dt),
+                    config.neighbors.capacity or INITIAL_CAPACITY)
 
 
 def run_steps(config, dt: float) -> int | None:
