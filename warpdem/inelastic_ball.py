@@ -127,13 +127,17 @@ def next_takeoff(gamma: float, landing: float) -> float:
 
 @dataclass
 class Flights:
-    """Successive flights of the ball: take-off and landing phases [rad, mod 2 pi] and
-    durations [drive periods], one entry per flight, and ``gamma``."""
+    """Successive flights, one entry per flight: take-off and landing phases [rad, mod 2 pi],
+    durations [drive periods], take-off times ``start`` [drive periods since t = 0], and
+    ``gamma``. For a simulated layer (:func:`flights_from_contacts`) ``hops`` counts the short
+    airborne spells (bounces) between the previous landing and each take-off; the ball has none."""
 
     gamma: float
     takeoff: np.ndarray
     landing: np.ndarray
     duration: np.ndarray
+    start: np.ndarray
+    hops: np.ndarray | None = None
 
     def distinct_durations(self, tol: float = 1e-6) -> np.ndarray:
         """Sorted distinct flight durations [periods], values within ``tol`` merged."""
@@ -155,13 +159,13 @@ def flights(gamma: float, count: int = 16, transient: int = 200) -> Flights:
         tau = flight_phase(gamma, p)
         landing = p + tau
         if i >= transient:
-            rows.append((p % TWO_PI, landing % TWO_PI, tau / TWO_PI))
+            rows.append((p % TWO_PI, landing % TWO_PI, tau / TWO_PI, p / TWO_PI))
         if tau == 0.0:     # no flight (take-off at the window's very end): ride to the next window
             p = landing - landing % TWO_PI + TWO_PI + takeoff_phase(gamma)
         else:
             p = next_takeoff(gamma, landing)
-    takeoff, landing, duration = (np.array(c) for c in zip(*rows))
-    return Flights(gamma, takeoff, landing, duration)
+    takeoff, landing, duration, start = (np.array(c) for c in zip(*rows))
+    return Flights(gamma, takeoff, landing, duration, start, np.zeros(len(rows), dtype=int))
 
 
 def one_period_orbit_takeoff(gamma: float, periods: int = 1) -> float:
@@ -202,3 +206,66 @@ def short_flight_vanishing_gamma() -> float:
         p0 = takeoff_phase(g)
         return p0 + flight_phase(g) - (3.0 * math.pi - p0)
     return brentq(miss, 4.0, 6.0, xtol=1e-12)
+
+
+def flights_from_series(time, airborne, period: float, *, gamma: float = float("nan"), min_flight: float = 0.1,
+                        drive_phase: float = 0.0) -> Flights:
+    """Flights of a simulated layer from a sampled yes/no series "the layer is off the floor".
+
+    Args:
+        time: sample times [s], increasing.
+        airborne: bool per sample (see :func:`flights_from_contacts`, :func:`flights_from_floor_force`).
+        period: drive period [s].
+        gamma: recorded in the result.
+        min_flight: shortest airborne spell [drive periods] that counts as a flight; shorter spells
+            (the layer bouncing, a few grains rattling) are counted in ``hops``.
+        drive_phase: the drive's phase offset phi [rad] (``vibration.phase``), so that phases
+            are those of ``sin(Omega t + phi)`` as in this module.
+
+    A take-off is halfway between the last sample on the floor and the first off it, a landing
+    halfway between the last off and the next on it: the times are good to half a sampling
+    interval. Spells cut by the ends of the series are dropped. Returns :class:`Flights` (phases in
+    rad mod 2 pi, durations and ``start`` in drive periods).
+    """
+    t = np.asarray(time, dtype=float)
+    air = np.asarray(airborne, dtype=bool)
+    change = np.diff(air.astype(np.int8))
+    ups = np.nonzero(change == 1)[0] + 1       # first airborne sample of a spell
+    downs = np.nonzero(change == -1)[0] + 1    # first sample back on the floor
+    rows, hops = [], 0
+    for u in ups:
+        later = downs[downs > u]
+        if not later.size:
+            break
+        dn = later[0]
+        t_up, t_down = 0.5 * (t[u - 1] + t[u]), 0.5 * (t[dn - 1] + t[dn])
+        if (t_down - t_up) / period < min_flight:
+            hops += 1
+            continue
+        phase_up = TWO_PI * t_up / period + drive_phase
+        phase_down = TWO_PI * t_down / period + drive_phase
+        rows.append((phase_up % TWO_PI, phase_down % TWO_PI, (t_down - t_up) / period, phase_up / TWO_PI, hops))
+        hops = 0
+    if not rows:
+        empty = np.zeros(0)
+        return Flights(float(gamma), empty, empty, empty, empty, np.zeros(0, dtype=int))
+    takeoff, landing, duration, start, hop = (np.array(c) for c in zip(*rows))
+    return Flights(float(gamma), takeoff, landing, duration, start, hop.astype(int))
+
+
+def flights_from_contacts(time, floor_contacts, period: float, **kwargs) -> Flights:
+    """Flights of a simulated layer from its floor-contact counts (``Simulation.floor_contacts()``):
+    off the floor when no particle touches it (overlap > 0). With the hysteretic law a contact that
+    has unloaded keeps a residual overlap on its 1e-3 K_l branch, so this take-off comes later than
+    the one of :func:`flights_from_floor_force` (docs/validation.md). Keywords as
+    :func:`flights_from_series`."""
+    return flights_from_series(time, np.asarray(floor_contacts) == 0, period, **kwargs)
+
+
+def flights_from_floor_force(time, floor_force, weight: float, period: float, *, threshold: float = 0.01,
+                             **kwargs) -> Flights:
+    """Flights of a simulated layer from its floor force [N] (normal force on the floor): off the
+    floor while it is below ``threshold`` x ``weight`` [N]. The ball's force ``M g (1 - Gamma sin
+    phase)`` falls through 1% of the weight 0.01 / (2 pi Gamma cos(arcsin(1/Gamma))) periods before
+    its take-off (0.0014 periods at Gamma 1.5, less above). Keywords as :func:`flights_from_series`."""
+    return flights_from_series(time, np.asarray(floor_force) < threshold * weight, period, **kwargs)
