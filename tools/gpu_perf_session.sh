@@ -11,7 +11,8 @@ OUT=${OUT:-/tmp/out}; R=$OUT/perf; mkdir -p "$R"
 BASE=$(cd "${BASE:-.gpuhost/base}" 2>/dev/null && pwd || true)
 ORIG_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH=$ROOT${ORIG_PYTHONPATH:+:$ORIG_PYTHONPATH} PYTHONUNBUFFERED=1
-CASES=${CASES:-mono binary dense}
+CASES=${CASES:-mono binary dense mixed binary_mixed}
+BASE_CASES=${BASE_CASES:-mono binary dense}  # the cases the base tree has
 STEPS=${STEPS:-2000}; WARMUP=${WARMUP:-1000}
 if [ -d .gpuhost/py ]; then python3 -m pip install -q --no-index --no-deps .gpuhost/py/*.whl >/dev/null 2>&1; fi
 { nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv; git log -1 --format=%H 2>/dev/null;
@@ -22,18 +23,18 @@ if [ "${RUN_TESTS:-1}" = 1 ]; then
     ${TESTS:-tests/test_neighbors.py tests/test_restitution.py tests/test_container.py} -k cuda 2>&1 | tail -25 \
     | tee "$R/pytest_cuda.txt"
 fi
-profile() {  # tree label
+profile() {  # tree label cases
   (cd "$1" && PYTHONPATH=$1${ORIG_PYTHONPATH:+:$ORIG_PYTHONPATH} python3 "$ROOT/tools/profile_step.py" \
-     --cases ${PROFILE_CASES:-mono binary} ${PROFILE_ARGS:---steps 200} --json "$R/profile_$2.json" 2>&1 | grep -v "^Module" \
+     --cases $3 ${PROFILE_ARGS:---steps 200} --json "$R/profile_$2.json" 2>&1 | grep -v "^Module" \
      | tee "$R/profile_$2.txt")
 }
-bench() {  # tree label
+bench() {  # tree label cases
   (cd "$1" && PYTHONPATH=$1${ORIG_PYTHONPATH:+:$ORIG_PYTHONPATH} python3 -m warpdem.bench --device cuda:0 \
-     --cases $CASES --variants ${VARIANTS:-graph} --warmup $WARMUP --steps $STEPS --json "$R/bench_$2.json" 2>&1 \
+     --cases $3 --variants ${VARIANTS:-graph} --warmup $WARMUP --steps $STEPS --json "$R/bench_$2.json" 2>&1 \
      | grep -v "^Module" | tee "$R/bench_$2.txt")
 }
-profile "$ROOT" new
-[ -n "$BASE" ] && profile "$BASE" base
-bench "$ROOT" new
-[ -n "$BASE" ] && bench "$BASE" base
+profile "$ROOT" new "${PROFILE_CASES:-mono binary mixed}"
+[ -n "$BASE" ] && profile "$BASE" base "mono binary"
+bench "$ROOT" new "$CASES"
+[ -n "$BASE" ] && bench "$BASE" base "$BASE_CASES"
 tar czf "$OUT/perf.tar.gz" -C "$OUT" perf && rm -rf "$R"
