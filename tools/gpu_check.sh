@@ -10,9 +10,7 @@ if [ -d .gpuhost/py ]; then python3 -m pip install -q --no-index --no-deps .gpuh
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv | tee "$OUT/gpu.txt"
 # The device-parametrised suite (every test taking the `device` fixture of tests/conftest.py), on
 # its own: python3 -m pytest -q -k cuda $DEVICE_TESTS
-DEVICE_TESTS="tests/test_restitution.py tests/test_container.py tests/test_neighbors.py tests/test_statistics.py
-  tests/test_stats_onset.py tests/test_stats_sliding.py tests/test_rolling.py tests/test_friction.py
-  tests/test_checkpoint.py tests/test_energy_balance.py"
+DEVICE_TESTS=$(tr "\n" " " < tools/device_tests.txt)  # the one list, shared with tools/gpu_perf_session.sh
 if [ "${RUN_TESTS:-1}" = 1 ]; then
   # the device-parametrised tests; the host lacks hypothesis and pyvista, so other files may not collect.
   # Full log (-rA: the printed measurements of passed tests too) in pytest_cuda_log.txt

@@ -20,7 +20,7 @@ if [ -d .gpuhost/py ]; then python3 -m pip install -q --no-index --no-deps .gpuh
 cat "$R/gpu.txt"
 if [ "${RUN_TESTS:-1}" = 1 ]; then
   timeout ${TEST_LIMIT:-200} python3 -m pytest -q -p no:cacheprovider --continue-on-collection-errors \
-    ${TESTS:-tests/test_neighbors.py tests/test_restitution.py tests/test_container.py} -k cuda 2>&1 | tail -25 \
+    ${TESTS:-$(tr "\n" " " < tools/device_tests.txt)} -k cuda 2>&1 | tail -25 \
     | tee "$R/pytest_cuda.txt"
 fi
 profile() {  # tree label cases
