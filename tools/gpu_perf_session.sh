@@ -5,8 +5,11 @@
 # commit before the perf work), alternated in one session on one card. Everything lands in
 # $OUT/perf.tar.gz (one file: the host returns at most eight).
 #   CASES="mono binary dense" STEPS=2000 WARMUP=1000 bash tools/gpu_perf_session.sh
+# LIMIT (seconds, default 540): every stage runs under what is left of it, so the archive is always written.
 set -uo pipefail
 ROOT=$PWD
+DEADLINE=$(( SECONDS + ${LIMIT:-540} ))
+left() { local l=$(( DEADLINE - SECONDS - 5 )); [ $l -gt 1 ] && echo $l || echo 1; }
 OUT=${OUT:-/tmp/out}; R=$OUT/perf; mkdir -p "$R"
 BASE=$(cd "${BASE:-.gpuhost/base}" 2>/dev/null && pwd || true)
 ORIG_PYTHONPATH=${PYTHONPATH:-}
@@ -19,17 +22,17 @@ if [ -d .gpuhost/py ]; then python3 -m pip install -q --no-index --no-deps .gpuh
   command -v ncu nsys || echo "no ncu/nsys on this host"; } > "$R/gpu.txt" 2>&1
 cat "$R/gpu.txt"
 if [ "${RUN_TESTS:-1}" = 1 ]; then
-  timeout ${TEST_LIMIT:-200} python3 -m pytest -q -p no:cacheprovider --continue-on-collection-errors \
+  timeout $(( $(left) < ${TEST_LIMIT:-200} ? $(left) : ${TEST_LIMIT:-200} )) python3 -m pytest -q -p no:cacheprovider --continue-on-collection-errors \
     ${TESTS:-$(tr "\n" " " < tools/device_tests.txt)} -k cuda 2>&1 | tail -25 \
     | tee "$R/pytest_cuda.txt"
 fi
 profile() {  # tree label cases
-  (cd "$1" && PYTHONPATH=$1${ORIG_PYTHONPATH:+:$ORIG_PYTHONPATH} python3 "$ROOT/tools/profile_step.py" \
+  (cd "$1" && PYTHONPATH=$1${ORIG_PYTHONPATH:+:$ORIG_PYTHONPATH} timeout $(left) python3 "$ROOT/tools/profile_step.py" \
      --cases $3 ${PROFILE_ARGS:---steps 200} --json "$R/profile_$2.json" 2>&1 | grep -v "^Module" \
      | tee "$R/profile_$2.txt")
 }
 bench() {  # tree label cases
-  (cd "$1" && PYTHONPATH=$1${ORIG_PYTHONPATH:+:$ORIG_PYTHONPATH} python3 -m warpdem.bench --device cuda:0 \
+  (cd "$1" && PYTHONPATH=$1${ORIG_PYTHONPATH:+:$ORIG_PYTHONPATH} timeout $(left) python3 -m warpdem.bench --device cuda:0 \
      --cases $3 --variants ${VARIANTS:-graph} --warmup $WARMUP --steps $STEPS --json "$R/bench_$2.json" 2>&1 \
      | grep -v "^Module" | tee "$R/bench_$2.txt")
 }
