@@ -8,19 +8,20 @@ layers deep (N = 7 as in the paper), poured into a periodic cell 6 diameters wid
 container.
 
 Stiffness: E = 1e6 Pa instead of the paper's 1e8 (K_l = E d = 160 N/m, t_c = 3.4e-5 s, dt =
-t_c/50 = 6.8e-7 s, 24,465 steps a cycle instead of 245,000), so that both runs take about a
-minute on 2 cores. A linear spring's dynamics depend on the stiffness only through t_c / T
-(here 2e-3), and the quantities tested do not move measurably with it: the first take-off phase
-was 0.0636, 0.0636 and 0.0588 periods at E = 1e6, 1e7 and 1e8 (Gamma 3, e = 0.9; ball 0.0541).
-What the soft spring does change is the take-off after a landing, which lags the ball by
-0.04-0.06 periods at E = 1e6 and 0.027-0.04 at 1e7 (docs/validation.md); that lag is why the
-take-off test uses the take-off from rest.
+t_c/50 = 6.8e-7 s, 24,465 steps a cycle instead of 244,653), so that the two runs take about a
+minute and a half of CPU. A linear spring's dynamics depend on the stiffness only through t_c / T
+(here 2e-3). The take-off from rest does not move measurably with it: 0.0873, 0.0875 and 0.0825
+periods at E = 1e6, 1e7 and 1e8 (Gamma 2, e = 0.5; ball 0.0833). The take-off after a landing
+does: it lags the ball by 0.041-0.066 periods at E = 1e6, 0.026-0.040 at 1e7 and 0.009-0.019 at 1e8
+(the landed contacts must unload through their residual overlap; docs/validation.md), which is
+why the take-off test uses the take-off from rest, and why the flights below are compared with
+the ball's with a 0.25-period margin.
 
 Restitution: e = 0.5 (particle-particle and particle-wall) instead of the paper's 0.9. With 0.9
 a seven-deep layer is not inelastic enough to behave like the ball: dropped on the floor at
-0.15 m/s it rebounds with 0.41 of its speed, and at Gamma 4.2 it settles into one flight per
-cycle (0.73-0.83 periods, no alternation) instead of period-doubling. With e = 0.5 its flights
-alternate as the ball's do (docs/validation.md).
+0.15 m/s it rebounds with 0.30-0.41 of its speed (two packings; 0.19 with e = 0.5), and at Gamma
+4.2 it keeps one flight per cycle (0.78-0.86 periods, no alternation) instead of period-doubling.
+With e = 0.5 its flights alternate as the ball's do (docs/validation.md, part 1).
 """
 
 import math

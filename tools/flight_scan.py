@@ -50,7 +50,8 @@ def gas(width: float, layers: float, *, diameter=DIAMETER, fraction=0.3, seed=1)
     out = np.empty((n, 3))
     count = 0
     while count < n:
-        trial = np.array([rng.uniform(0, side), rng.uniform(0, side), rng.uniform(0.51, 0.51 + height / diameter) * diameter])
+        trial = np.array([rng.uniform(0, side), rng.uniform(0, side),
+                          rng.uniform(0.51, 0.51 + height / diameter) * diameter])
         sep = out[:count] - trial
         sep[:, :2] -= side * np.round(sep[:, :2] / side)
         if count == 0 or np.min(np.einsum("ij,ij->i", sep, sep)) >= (1.02 * diameter) ** 2:
@@ -106,6 +107,35 @@ def vibrate(config, state, *, gamma: float, frequency: float, cycles: float, sam
         force[i] = -float(sim.wall_forces()["floor"][2])
     return {"time": t, "floor_contacts": contacts, "floor_force": force, "com": com, "period": period,
             "dt": sim.dt, "n": sim.n, "weight": float(mass.sum()) * sim.config.gravity}
+
+
+def layer_rebound(config, state, *, speed: float = 0.15):
+    """Restitution of the settled layer as a whole: the packing ``state`` lifted 1 um off the floor,
+    every sphere moving down at ``speed`` [m/s], gravity off; returns (centre-of-mass velocity after
+    the last floor contact / ``speed``, duration of the floor contact [s], steps)."""
+    import warpdem
+
+    cfg = dict(config, gravity=0.0)
+    pos = state["position"].copy()
+    pos[:, 2] += 1e-6
+    v = np.zeros_like(pos)
+    v[:, 2] = -speed
+    # the settled packing keeps its contact overlaps (and a few slow rattlers): accept them
+    sim = warpdem.Simulation.from_particles(cfg, positions=pos, diameters=state["diameter"], velocities=v,
+                                            device="cpu", overlap_tolerance=1e-2)
+    mass = sim.model.mass.numpy()
+    t_c = math.pi * math.sqrt(mass.min() / (config["materials"]["particle"]["youngs_modulus"] * DIAMETER))
+    every = max(1, int(round(t_c / 4 / sim.dt)))
+    first = last = None
+    while True:
+        sim.step(every)
+        if sim.floor_contacts() > 0:
+            first = sim.time if first is None else first
+            last = sim.time
+        elif last is not None and sim.time - last > 50 * t_c:
+            break
+    vz = float(np.dot(mass, sim.particle_state.velocity.numpy()[:, 2]) / mass.sum())
+    return vz / speed, last - first, sim.steps
 
 
 def summarise(series, gamma: float, *, transient: float, min_flight: float = 0.1):
@@ -207,11 +237,14 @@ def figure(rows, flights, path):
             ax1.plot(x, fl["takeoff"], m, ms=4, color=c, alpha=0.6, label=label)
             ax2.plot(x, fl["duration"], m, ms=4, color=c, alpha=0.6, label=label)
             label = None
+    events = ((ib.gamma_flight_periods(1), "T"), (ib.period_doubling_gamma(), "doubling"),
+              (ib.short_flight_vanishing_gamma(), "short ends"), (ib.gamma_flight_periods(2), "2T"))
     for ax in (ax1, ax2):
-        for g, text in ((ib.gamma_flight_periods(1), "flight T"), (ib.period_doubling_gamma(), "doubling"),
-                        (ib.short_flight_vanishing_gamma(), "short flight ends"), (ib.gamma_flight_periods(2), "flight 2T")):
+        for g, _ in events:
             ax.axvline(g, color="0.7", lw=0.8, ls="--")
         ax.grid(alpha=0.3)
+    for g, text in events:
+        ax1.text(g + 0.03, 0.95, text, fontsize=7, color="0.4", va="top")
     ax1.set_ylabel("take-off phase [periods]")
     ax1.set_ylim(0, 1)
     ax2.set_ylabel("flight time [periods]")
@@ -223,6 +256,23 @@ def figure(rows, flights, path):
     fig.tight_layout()
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
+
+
+def read_tables(path):
+    """The rows and flights written by a scan (``path`` and its ``*_flights.csv``), for --replot."""
+    def table(p):
+        with open(p) as fh:
+            return list(csv.DictReader(line for line in fh if not line.startswith("#")))
+
+    rows = [{k: (v if k == "ball_takeoffs" else float(v)) for k, v in r.items()} for r in table(path)]
+    for r in rows:
+        r["particles"] = int(r["particles"])
+    every = table(Path(path).with_name(Path(path).stem + "_flights.csv"))
+    flights = []
+    for r in rows:
+        mine = [f for f in every if float(f["restitution"]) == r["restitution"] and float(f["gamma"]) == r["gamma"]]
+        flights.append({k: np.array([float(f[k]) for f in mine]) for k in ("start", "takeoff", "duration", "hops")})
+    return rows, flights
 
 
 def main(argv=None):
@@ -237,8 +287,14 @@ def main(argv=None):
     parser.add_argument("--transient", type=float, default=2.0, help="[periods] discarded")
     parser.add_argument("--samples-per-cycle", type=int, default=200)
     parser.add_argument("--min-flight", type=float, default=0.1, help="[periods]")
+    parser.add_argument("--fall-time", type=float, default=0.008, help="[s] free fall of the poured spheres")
+    parser.add_argument("--settle-time", type=float, default=0.002, help="[s] damped settle after the fall")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--series", default=None, help="folder for the raw series (npz, one per run)")
+    parser.add_argument("--replot", action="store_true",
+                        help="only redraw the figure from the CSV tables (--csv and its *_flights.csv)")
+    parser.add_argument("--rebound", action="store_true",
+                        help="only measure the settled layer's own restitution (dropped at 0.15 m/s, no gravity)")
     parser.add_argument("--csv", default=str(ROOT / "docs/validation/flight_scan.csv"))
     parser.add_argument("--figure", default=str(ROOT / "docs/img/flight_scan.png"))
     args = parser.parse_args(argv)
@@ -246,10 +302,26 @@ def main(argv=None):
 
     wp.config.log_level = wp.LOG_WARNING
     start = time.perf_counter()
+    if args.replot:
+        rows, flights = read_tables(args.csv)
+        figure(rows, flights, args.figure)
+        print(f"redrew {args.figure} from {args.csv}")
+        return
+    if args.rebound:
+        for e in args.restitution:
+            config = base_config(args.width, youngs_modulus=args.youngs_modulus, restitution=e)
+            state = settled_layer(config, gas(args.width, args.layers), fall_time=args.fall_time,
+                                  settle_time=args.settle_time)
+            r, contact, steps = layer_rebound(config, state)
+            print(f"e = {e:g}, E = {args.youngs_modulus:g} Pa, {len(state['position'])} spheres: layer restitution "
+                  f"{r:.3f}, floor contact {contact * 1e3:.3f} ms, {steps} steps ({time.perf_counter() - start:.0f} s)",
+                  flush=True)
+        return
     jobs = []
     for e in args.restitution:
         config = base_config(args.width, youngs_modulus=args.youngs_modulus, restitution=e)
-        state = settled_layer(config, gas(args.width, args.layers))
+        state = settled_layer(config, gas(args.width, args.layers), fall_time=args.fall_time,
+                              settle_time=args.settle_time)
         print(f"e = {e:g}: settled {len(state['position'])} spheres, top at "
               f"{state['position'][:, 2].max() / DIAMETER:.2f} d ({time.perf_counter() - start:.0f} s)", flush=True)
         common = dict(vars(args), restitution=e)
