@@ -1,7 +1,8 @@
 """Contact history tables: the one home of their layout.
 
 A table holds ``capacity`` slots for each of N rows (particles). For particle pairs a row lists
-partners j > i (one record per pair); for walls the slot index within a row is the wall id
+partners j > i (one record per pair; after a spatial reordering, and until the next rebuild, a
+pair may sit in the row of its higher index: the force kernels do not mind); for walls the slot index within a row is the wall id
 (kernels.ids.Wall) and ``partner`` is unused. Every kernel reaches a slot through
 :func:`contact_slot` and copies or clears history through :func:`copy_contact` and
 :func:`reset_contact`, so that the layout (slot-major, ``k * rows + row``) and the fields change in
@@ -60,3 +61,41 @@ def copy_contact(src: ContactTable, s: wp.int32, dst: ContactTable, d: wp.int32)
     dst.sliding[d] = src.sliding[s]
     if src.rolling != 0:
         dst.rolling_torque[d] = src.rolling_torque[s]
+
+
+@wp.func
+def copy_contact_reversed(src: ContactTable, s: wp.int32, dst: ContactTable, d: wp.int32, partner: wp.int32):
+    """dst slot d := src slot s seen from the other particle of the pair (``partner``: the src row).
+
+    F_n, S and the sliding flag belong to the pair; the tangential force and the rolling moment
+    are stored as acting on the row's particle, so they change sign.
+    """
+    dst.partner[d] = partner
+    dst.normal_force[d] = src.normal_force[s]
+    dst.overlap[d] = src.overlap[s]
+    dst.tangential_force[d] = -src.tangential_force[s]
+    dst.sliding[d] = src.sliding[s]
+    if src.rolling != 0:
+        dst.rolling_torque[d] = -src.rolling_torque[s]
+
+
+@wp.kernel
+def gather_rows(src: ContactTable, perm: wp.array(dtype=wp.int32), inverse: wp.array(dtype=wp.int32),
+                pair_rows: wp.int32, dst: ContactTable):
+    """Row s of dst := row perm[s] of src (spatial reordering; both tables of one shape).
+
+    ``pair_rows``: a pair table, whose used slots are copied and whose partners are renumbered
+    (partner p becomes inverse[p]); else a wall table, whose every slot (one per wall) is copied.
+    """
+    s = wp.tid()
+    r = perm[s]
+    n = src.count[r]
+    dst.count[s] = n
+    slots = src.capacity
+    if pair_rows != 0:
+        slots = n
+    for k in range(slots):
+        d = contact_slot(dst, s, k)
+        copy_contact(src, contact_slot(src, r, k), dst, d)
+        if pair_rows != 0:
+            dst.partner[d] = inverse[src.partner[contact_slot(src, r, k)]]

@@ -1,10 +1,13 @@
-"""Verlet neighbour list on a binned cell list, with contact history carried across rebuilds.
+"""Verlet neighbour list on a sorted cell list, with contact history carried across rebuilds.
 
-Cells are cubes of edge w = 2 r_max + skin, hashed into a fixed table of buckets
-(cell coordinates modulo the table dimensions, as in Warp's HashGrid, so any coordinate,
-negative ones included, has a bucket). Each bucket holds up to ``bucket_capacity`` particle
-indices, filled with atomics. Every buffer is allocated once, so a rebuild launches kernels
-only and can sit inside a CUDA graph's conditional node (HashGrid.build allocates).
+Cells are cubes of edge w = 2 r_max + skin, hashed into a fixed table of buckets (cell
+coordinates modulo the table dimensions, as in Warp's HashGrid, so any coordinate, negative
+ones included, has a bucket). A rebuild computes each particle's bucket (:func:`bucket_keys`),
+sorts the particles by bucket with a stable radix sort (``wp.utils.radix_sort_pairs``: equal
+buckets keep index order, on the CPU and the GPU alike) and marks where each bucket's run starts
+and ends in the sorted order (:func:`bucket_ranges`): a counting-sort cell list with no
+per-cell capacity, 8 bytes per bucket plus 16 per particle. Every buffer is allocated once, so a
+rebuild launches kernels only and can sit inside a CUDA graph's conditional node.
 
 A rebuild is needed once some particle has moved more than half the skin relative to
 the mean displacement of all particles since the last build (the layer's common free
@@ -12,24 +15,26 @@ flight never forces a rebuild: pair distances depend only on relative displaceme
 The decision is taken on the device (:func:`flag_rebuild`) so the step needs no host
 round trip; the host wraps the rebuild in ``wp.capture_if``.
 
-Overflow halts, it never truncates: a row with more partners than the table's capacity, or a cell
-with more particles than its bucket holds, records what it needs in the ``halt`` array
-(:data:`HALTED`, :data:`NEEDED_SLOTS`, :data:`NEEDED_BUCKET`), the rebuilt list is not copied
-into the pair table, and every later kernel of the step (and of the steps after it) returns at
-once (:func:`halted`). The host sees the flag at the next error check, grows the table and
-finishes the halted step (``warpdem.integrator.Integrator``), so no force is ever computed from a
-truncated list.
+Overflow halts, it never truncates: a row with more partners than the table's capacity records
+its length in the ``halt`` array (:data:`HALTED`, :data:`NEEDED_SLOTS`), the rebuilt list is
+not copied into the pair table, and every later kernel of the step (and of the steps after it)
+returns at once (:func:`halted`). The host sees the flag at the next error check, grows the
+table and finishes the halted step (``warpdem.integrator.Integrator``), so no force is ever
+computed from a truncated list.
+
+After the particles are reordered in memory (``warpdem.ordering``) a pair may sit in the row of
+its higher index; the next rebuild then looks for a pair's history in both rows
+(``rehome``) and turns it round (:func:`~warpdem.kernels.contacts.copy_contact_reversed`).
 """
 
 import warp as wp
 
-from .contacts import ContactTable, contact_slot, copy_contact, reset_contact
+from .contacts import ContactTable, contact_slot, copy_contact, copy_contact_reversed, reset_contact
 from .state import Box
 
 
 HALTED = wp.constant(0)  # halt[0] = 1: a rebuild did not fit, the step is on hold
 NEEDED_SLOTS = wp.constant(1)  # halt[1]: the longest row that did not fit (partners)
-NEEDED_BUCKET = wp.constant(2)  # halt[2]: the fullest bucket that did not fit (particles)
 
 
 @wp.func
@@ -40,13 +45,14 @@ def halted(halt: wp.array(dtype=wp.int32)):
 
 @wp.struct
 class CellGrid:
-    """Bucket table of the cell list."""
+    """Sorted cell list: particles in bucket order and each bucket's run in that order."""
 
     width: wp.float32  # cell edge [m]
     dims: wp.vec3i  # buckets along x, y, z
-    bucket_capacity: wp.int32
-    count: wp.array(dtype=wp.int32)  # (buckets,)
-    members: wp.array(dtype=wp.int32)  # (buckets * bucket_capacity,)
+    keys: wp.array(dtype=wp.int32)  # (2N,) bucket of each sorted particle (the radix sort's scratch: 2N)
+    order: wp.array(dtype=wp.int32)  # (2N,) particle indices in bucket order, index order within a bucket
+    start: wp.array(dtype=wp.int32)  # (buckets,) first position of the bucket's run in ``order``
+    end: wp.array(dtype=wp.int32)  # (buckets,) one past its last (start = end: empty)
 
 
 @wp.func
@@ -56,30 +62,68 @@ def cell_coord(v: wp.float32, width: wp.float32):
 
 @wp.func
 def bucket_of(grid: CellGrid, cx: int, cy: int, cz: int):
-    """Bucket index of a cell; non-negative modulo wraps any integer coordinate."""
+    """Bucket index of a cell; non-negative modulo wraps any integer coordinate.
+
+    z runs fastest, so a column of cells (the height of a thin layer) is one run of buckets and
+    the particle order sorted by bucket keeps vertical and lateral neighbours close in memory.
+    """
     bx = ((cx % grid.dims[0]) + grid.dims[0]) % grid.dims[0]
     by = ((cy % grid.dims[1]) + grid.dims[1]) % grid.dims[1]
     bz = ((cz % grid.dims[2]) + grid.dims[2]) % grid.dims[2]
-    return (bz * grid.dims[1] + by) * grid.dims[0] + bx
+    return (by * grid.dims[0] + bx) * grid.dims[2] + bz
+
+
+@wp.func
+def point_bucket(grid: CellGrid, p: wp.vec3):
+    return bucket_of(grid, cell_coord(p[0], grid.width), cell_coord(p[1], grid.width), cell_coord(p[2], grid.width))
+
+
+@wp.func
+def wrapped_point(x: wp.vec3d, box: Box):
+    """Float32 copy of a position, wrapped into the box on periodic axes [m]."""
+    for axis in range(3):
+        if box.periodic[axis] != 0:
+            L = box.lengths[axis]
+            x[axis] = x[axis] - L * wp.floor(x[axis] / L)
+    return wp.vec3(wp.float32(x[0]), wp.float32(x[1]), wp.float32(x[2]))
+
+
+@wp.kernel
+def bucket_keys(points: wp.array(dtype=wp.vec3), grid: CellGrid):
+    """keys[i] = bucket of particle i, order[i] = i: the input of the stable sort by bucket."""
+    i = wp.tid()
+    grid.keys[i] = point_bucket(grid, points[i])
+    grid.order[i] = i
+
+
+@wp.kernel
+def position_keys(position: wp.array(dtype=wp.vec3d), box: Box, grid: CellGrid):
+    """As :func:`bucket_keys`, from the float64 positions (spatial reordering, between rebuilds)."""
+    i = wp.tid()
+    grid.keys[i] = point_bucket(grid, wrapped_point(position[i], box))
+    grid.order[i] = i
 
 
 @wp.kernel
 def clear_buckets(grid: CellGrid):
-    grid.count[wp.tid()] = 0
+    b = wp.tid()
+    grid.start[b] = 0
+    grid.end[b] = 0
 
 
 @wp.kernel
-def bin_particles(points: wp.array(dtype=wp.vec3), grid: CellGrid, halt: wp.array(dtype=wp.int32)):
-    """Put each particle into its cell's bucket; a full bucket halts the step (NEEDED_BUCKET)."""
-    i = wp.tid()
-    p = points[i]
-    b = bucket_of(grid, cell_coord(p[0], grid.width), cell_coord(p[1], grid.width), cell_coord(p[2], grid.width))
-    k = wp.atomic_add(grid.count, b, 1)
-    if k < grid.bucket_capacity:
-        grid.members[b * grid.bucket_capacity + k] = i
-    else:
-        halt[HALTED] = 1
-        wp.atomic_max(halt, NEEDED_BUCKET, k + 1)
+def bucket_ranges(grid: CellGrid, n: wp.int32):
+    """Mark each bucket's run in the sorted order: start at its first position, end past its last."""
+    s = wp.tid()
+    k = grid.keys[s]
+    if s == 0:
+        grid.start[k] = s
+    elif grid.keys[s - 1] != k:
+        grid.start[k] = s
+    if s == n - 1:
+        grid.end[k] = s + 1
+    elif grid.keys[s + 1] != k:
+        grid.end[k] = s + 1
 
 
 #: Threads per block, and particles per tile, of the displacement sum.
@@ -137,25 +181,37 @@ def prepare_grid_points(
 ):
     """Float32 copy of the positions, wrapped into the box on periodic axes; new reference."""
     i = wp.tid()
-    x = position[i]
-    reference[i] = x
-    for axis in range(3):
-        if box.periodic[axis] != 0:
-            L = box.lengths[axis]
-            x[axis] = x[axis] - L * wp.floor(x[axis] / L)
-    points[i] = wp.vec3(wp.float32(x[0]), wp.float32(x[1]), wp.float32(x[2]))
+    reference[i] = position[i]
+    points[i] = wrapped_point(position[i], box)
 
 
 @wp.func
-def carry_history(old: ContactTable, fresh: ContactTable, i: wp.int32, j: wp.int32, new_slot: wp.int32):
-    """Copy the history of pair (i, j) from the old row of i into new_slot (fresh history if absent)."""
+def find_partner(table: ContactTable, row: wp.int32, partner: wp.int32):
+    """Slot of ``partner`` in ``row`` of the table, or -1."""
     found = wp.int32(-1)
-    for k in range(old.count[i]):
-        s = contact_slot(old, i, k)
-        if old.partner[s] == j:
+    for k in range(table.count[row]):
+        s = contact_slot(table, row, k)
+        if table.partner[s] == partner:
             found = s
+    return found
+
+
+@wp.func
+def carry_history(old: ContactTable, fresh: ContactTable, i: wp.int32, j: wp.int32, new_slot: wp.int32,
+                  rehome: wp.int32):
+    """Copy the history of pair (i, j) from the old table into new_slot (fresh history if absent).
+
+    The pair is looked for in row i; with ``rehome`` (the particles were reordered since the old
+    table was built) also in row j, where it is stored the other way round.
+    """
+    found = find_partner(old, i, j)
     if found >= 0:
         copy_contact(old, found, fresh, new_slot)
+        return
+    if rehome != 0:
+        found = find_partner(old, j, i)
+    if found >= 0:
+        copy_contact_reversed(old, found, fresh, new_slot, j)
     else:
         fresh.partner[new_slot] = j
         reset_contact(fresh, new_slot)
@@ -183,6 +239,7 @@ def build_neighbor_list(
     box: Box,
     old: ContactTable,
     fresh: ContactTable,
+    rehome: wp.array(dtype=wp.int32),
     halt: wp.array(dtype=wp.int32),
 ):
     """List every j > i with |x_i - x_j| < r_i + r_j + skin (periodic images included).
@@ -200,6 +257,7 @@ def build_neighbor_list(
     Ly = wp.float32(box.lengths[1])
     cap = fresh.capacity
     w = grid.width
+    both_rows = rehome[0]
     found = wp.int32(0)
     for sx in range(-1, 2):
         if not image_needed(sx, box.periodic[0], p[0], query_radius, Lx):
@@ -218,15 +276,14 @@ def build_neighbor_list(
                 for cy in range(y0, y1 + 1):
                     for cx in range(x0, x1 + 1):
                         b = bucket_of(grid, cx, cy, cz)
-                        members = wp.min(grid.count[b], grid.bucket_capacity)
-                        for m in range(members):
-                            j = grid.members[b * grid.bucket_capacity + m]
+                        for m in range(grid.start[b], grid.end[b]):
+                            j = grid.order[m]
                             if j <= i:
                                 continue
                             cutoff = ri + wp.float32(radius[j]) + skin
                             if wp.length(q - points[j]) < cutoff:
                                 if found < cap:
-                                    carry_history(old, fresh, i, j, contact_slot(fresh, i, found))
+                                    carry_history(old, fresh, i, j, contact_slot(fresh, i, found), both_rows)
                                 found += 1
     if found > cap:
         halt[HALTED] = 1
@@ -238,9 +295,9 @@ def build_neighbor_list(
 @wp.kernel
 def copy_contact_rows(
     src: ContactTable, dst: ContactTable, rebuild: wp.array(dtype=wp.int32), rebuilds: wp.array(dtype=wp.int64),
-    halt: wp.array(dtype=wp.int32),
+    rehome: wp.array(dtype=wp.int32), halt: wp.array(dtype=wp.int32),
 ):
-    """dst row i := src row i; thread 0 clears the rebuild flag and counts the rebuild (not if halted)."""
+    """dst row i := src row i; thread 0 clears the rebuild and rehome flags and counts the rebuild (not if halted)."""
     if halted(halt):
         return
     i = wp.tid()
@@ -250,4 +307,5 @@ def copy_contact_rows(
         copy_contact(src, contact_slot(src, i, k), dst, contact_slot(dst, i, k))
     if i == 0:
         rebuild[0] = 0
+        rehome[0] = 0
         rebuilds[0] = rebuilds[0] + wp.int64(1)

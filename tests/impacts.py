@@ -76,5 +76,5 @@ def pair_impacts(speeds, *, ratio=1.0, e=0.9, phases=25, seed=0, dt_fraction=Non
                                             statistics=statistics, species=np.repeat(species, m))
     sim.step(int(np.ceil(3.0 * sim.contact_time / dt)) + 4)
     assert not (sim.contacts.pairs.overlap.numpy() > 0).any(), "some pair is still in contact"
-    masses = sim.model.mass.numpy()
+    masses = sim.masses
     return vel, sim.state()["velocity"], masses, sim

@@ -30,10 +30,10 @@ def test_vibration_work_balances_mechanical_energy(device):
            "particles": {"layers": [{"diameter": D, "count": 3}], "delta": 0.002, "jitter": 0.0008, "seed": 2}}
     sim = warpdem.Simulation(cfg, device=device, statistics=True)
     vib = sim.config.vibration
-    m = sim.model.mass.numpy()
+    m = sim.masses
     e0 = mechanical_energy(sim)
     work = 0.0
-    z_old = sim.particle_state.position.numpy()[:, 2].copy()
+    z_old = sim.state()["position_unwrapped"][:, 2]
     f_old = -m * float(vib.acceleration(0.0))
     steps = int(2 * vib.period / sim.dt)
     wall_steps = pair_steps = 0
@@ -41,7 +41,7 @@ def test_vibration_work_balances_mechanical_energy(device):
         sim.step(1)
         wall_steps += int((sim.contacts.walls.overlap.numpy() > 0).any())
         pair_steps += int((sim.contacts.pairs.overlap.numpy() > 0).any())
-        z = sim.particle_state.position.numpy()[:, 2]
+        z = sim.state()["position_unwrapped"][:, 2]
         f = -m * float(vib.acceleration(sim.time))
         work += float(np.sum(0.5 * (f_old + f) * (z - z_old)))
         z_old, f_old = z.copy(), f

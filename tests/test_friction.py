@@ -28,7 +28,7 @@ def test_gross_sliding_impact(tangential_ratio, device):
 def _resting_sphere(v0, *, duration, device="cpu"):
     cfg = config((20 * D, 4 * D, 4 * D), gravity=9.81, lid=False)
     probe = warpdem.Simulation.from_particles(cfg, positions=[[2 * D, 2 * D, D]], diameters=[D], device="cpu")
-    m = probe.model.mass.numpy()[0]
+    m = probe.masses[0]
     k_wall = probe.model.wall_stiffness.numpy()[0]
     z = 0.5 * D - m * 9.81 / k_wall  # static overlap: the floor carries the weight from step 0
     sim = warpdem.Simulation.from_particles(cfg, positions=[[2 * D, 2 * D, z]], diameters=[D],

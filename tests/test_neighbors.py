@@ -112,7 +112,7 @@ def test_displacement_sum_is_exact_and_repeatable(n, rng, device):
 
 def _imploding_cloud(device, **neighbors):
     """200 spheres of 0.16 mm in a ball of 6.5 d, moving towards its centre at up to 1 m/s (no gravity):
-    the cloud compacts, so the neighbour rows and cell buckets fill up during the run."""
+    the cloud compacts, so the neighbour rows and the cells fill up during the run."""
     rng = np.random.default_rng(5)
     centre = np.full(3, 10 * D)
     x = []
@@ -127,17 +127,17 @@ def _imploding_cloud(device, **neighbors):
     return sim
 
 
-@pytest.mark.parametrize("table", ["capacity", "bucket_capacity"])
-def test_tables_grow_mid_run_and_match_a_run_that_never_grew(table, device):
-    """A row or bucket that overflows halts the step; the table grows and the step is finished. The
-    trajectory is that of a run whose tables were large from the start (bitwise on the CPU, where the
-    kernels run in order; to rounding on a GPU, whose atomics add in any order)."""
-    small = _imploding_cloud(device, **{table: 2})
-    large = _imploding_cloud(device, capacity=64, bucket_capacity=64)
+def test_tables_grow_mid_run_and_match_a_run_that_never_grew(device):
+    """A row that overflows halts the step; the table grows and the step is finished. The trajectory is
+    that of a run whose table was large from the start (bitwise on the CPU, where the kernels run in
+    order; to rounding on a GPU, whose atomics add in any order). The cells fill up too: the sorted
+    cell list has no per-cell capacity."""
+    small = _imploding_cloud(device, capacity=2)
+    large = _imploding_cloud(device, capacity=64)
     steps = 6000
     small.step(steps)
     large.step(steps)
-    grown = [g for g in small.neighbors.growths if g[0].startswith("pair" if table == "capacity" else "particles")]
+    grown = small.neighbors.growths
     assert any(rebuilds > 1 for *_, rebuilds in grown), f"no growth after the first rebuild: {grown}"
     assert large.neighbors.growths == []
     assert small.steps == large.steps == steps
@@ -174,12 +174,11 @@ def _stacked_pair(skin, steps, rolling=0.0):
     forces, moments = [], []
     for _ in range(steps):
         sim.step(1)
-        view = sim.contacts.pair_view()
-        partners = view["partner"][0, : view["count"][0]]
-        k = int(np.flatnonzero(partners == 1)[0])
-        forces.append(view["tangential_force"][0, k])
+        table = sim.pair_contacts(open_only=False)
+        k = int(np.flatnonzero((table["pairs"] == (0, 1)).all(axis=1))[0])
+        forces.append(table["tangential_force"][k])
         if rolling:
-            moments.append(view["rolling_torque"][0, k])
+            moments.append(table["rolling_torque"][k])
     return sim, np.array(forces), np.array(moments)
 
 
@@ -217,16 +216,16 @@ def test_contact_layout_host_twin_matches_the_kernels():
 
 def test_grown_table_checkpoint_resumes_bitwise(tmp_path):
     """A checkpoint written after the pair table grew restores into a fresh, small table and resumes
-    bitwise (the checkpoint's capacity is taken; the buckets regrow on the next rebuild)."""
+    bitwise (the checkpoint's capacity is taken)."""
     from warpdem.checkpoint import load_checkpoint, save_checkpoint
 
-    whole = _imploding_cloud("cpu", capacity=2, bucket_capacity=2)
+    whole = _imploding_cloud("cpu", capacity=2)
     whole.step(6000)
-    first = _imploding_cloud("cpu", capacity=2, bucket_capacity=2)
+    first = _imploding_cloud("cpu", capacity=2)
     first.step(3000)
     assert first.neighbors.capacity > 2, "the table must have grown before the checkpoint"
     save_checkpoint(first, tmp_path / "grown.npz")
-    resumed = _imploding_cloud("cpu", capacity=2, bucket_capacity=2)
+    resumed = _imploding_cloud("cpu", capacity=2)
     load_checkpoint(resumed, tmp_path / "grown.npz")
     assert resumed.neighbors.capacity == first.neighbors.capacity
     resumed.step(3000)

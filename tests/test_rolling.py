@@ -19,7 +19,7 @@ def _rolling_sphere(v0, *, duration, mu_r=MU_R, device="cpu"):
     wall = {"restitution": 0.9, "static_friction": 0.6, "dynamic_friction": 0.55, "rolling_resistance": mu_r}
     cfg = config((20 * D, 4 * D, 4 * D), gravity=G, lid=False, pw=wall)
     probe = warpdem.Simulation.from_particles(cfg, positions=[[2 * D, 2 * D, D]], diameters=[D], device="cpu")
-    m = probe.model.mass.numpy()[0]
+    m = probe.masses[0]
     k_wall = probe.model.wall_stiffness.numpy()[0]
     z = 0.5 * D - m * G / k_wall  # static overlap: the floor carries the weight from step 0
     sim = warpdem.Simulation.from_particles(
@@ -74,7 +74,7 @@ def test_spinning_pair_conserves_angular_momentum_and_rolling_moment_acts(device
             velocities=[[0.05, 0, 0], [-0.05, 0, 0]], angular_velocities=[[0, 300.0, 0], [0, -300.0, 0]],
             device=device,
         )
-        m = sim.model.mass.numpy()
+        m = sim.masses
         inertia = 0.4 * m * (0.5 * D) ** 2
 
         def angular_momentum():

@@ -16,7 +16,7 @@ def test_settled_layer_floor_force_equals_weight_and_no_energy_gain():
     sim = warpdem.Simulation(cfg, device="cpu")
     sim.settle(0.003, damping_rate=3000.0)
     assert sim.time == 0.0, "settling restarts the clock"
-    weight = float(sim.model.mass.numpy().sum() * 9.81)
+    weight = float(sim.masses.sum() * 9.81)
     reservoir = sum(sim.kinetic_energy()) + stored_elastic_energy(sim)
     e0 = mechanical_energy(sim)
     floor, gain = [], []

@@ -48,7 +48,7 @@ def test_head_on_dissipation_equals_kinetic_energy_lost_over_onset_phases(e, dev
 def test_sliding_impact_shear_work_equals_tangential_and_rotational_loss(device):
     e = 0.9
     sim = _pair(e, friction=(0.5, 0.45), tangential=1.0, device=device)  # v_t/v_n = 5: slides throughout
-    m = sim.model.mass.numpy()
+    m = sim.masses
     mu = m[0] * m[1] / m.sum()
     ke0 = _ke(sim)
     sim.step(400)
@@ -83,7 +83,7 @@ def test_wall_collisions_are_counted_exactly_and_chatter_counts_each_closing(dev
     closings, was_open = 0, False
     for _ in range(20_000):  # counted from the position (floor overlap r - z > 0), not the kernel's table
         sim.step(1)
-        now = bool(0.5 * D - sim.particle_state.position.numpy()[0, 2] > 0)
+        now = bool(0.5 * D - sim.state()["position"][0, 2] > 0)
         closings += int(now and not was_open)
         was_open = now
     assert closings >= 3, "the sphere must bounce several times"

@@ -31,7 +31,7 @@ def _ke(m, v):
 @pytest.mark.parametrize("e", [0.5, 0.9, 1.0])
 def test_wall_collision_work_equals_kinetic_energy_lost_at_every_onset_phase(model, e, device):
     v_in, v_out, sim = wall_impacts(SPEEDS, e=e, model=model, statistics=True, device=device)
-    m = sim.model.mass.numpy()
+    m = sim.masses
     ke_in = _ke(m, v_in)
     lost = ke_in - _ke(m, v_out)
     w = sim.statistics.sample().dissipated_work  # one wall contact per sphere: all of it on the sphere
@@ -86,7 +86,7 @@ def test_per_particle_and_per_species_work_match_kinetic_energy_lost_by_each(dev
                               np.ones(n_pair)]).astype(int)
     sim = warpdem.Simulation.from_particles(cfg, positions=pos, diameters=np.full(len(pos), D), velocities=vel,
                                             species=species, device=device, statistics=True)
-    m = sim.model.mass.numpy()
+    m = sim.masses
     inertia = 0.4 * m * (0.5 * D) ** 2
 
     def energy(s):

@@ -31,7 +31,7 @@ def test_settled_bed_round_trips_and_stays_settled():
     again = warpdem.Simulation.from_particles(sim.config, positions=s["position"], diameters=s["diameter"],
                                               velocities=s["velocity"], angular_velocities=s["angular_velocity"],
                                               species=s["species"], device="cpu")
-    weight = float(again.model.mass.numpy().sum() * 9.81)
+    weight = float(again.masses.sum() * 9.81)
     floor = []
     for _ in range(4000):
         again.step(1)

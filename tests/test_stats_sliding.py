@@ -22,7 +22,7 @@ def test_sliding_work_is_the_whole_loss_of_elastic_grazing_impacts(device):
     for ratio in (0.5, 8.0):
         v_in, v_out, sim = wall_impacts(vn, e=1.0, phases=phases, tangential=ratio * np.repeat(vn, phases),
                                         friction=(0.6, 0.55), statistics=True, device=device)
-        m = sim.model.mass.numpy()
+        m = sim.masses
         inertia = 0.4 * m * (0.5 * D) ** 2
         s = sim.state()
         ke_in = 0.5 * m * np.sum(v_in**2, axis=1)
@@ -45,7 +45,7 @@ def test_sliding_to_rolling_sliding_work_is_the_loss_and_eq17_keeps_counting_aft
     g, v0 = 9.81, 0.02
     cfg = config((20 * D, 4 * D, 4 * D), gravity=g, lid=False)
     probe = warpdem.Simulation.from_particles(cfg, positions=[[2 * D, 2 * D, D]], diameters=[D], device="cpu")
-    m = probe.model.mass.numpy()[0]
+    m = probe.masses[0]
     z = 0.5 * D - m * g / probe.model.wall_stiffness.numpy()[0]  # static overlap: rests from step 0
     sim = warpdem.Simulation.from_particles(cfg, positions=[[2 * D, 2 * D, z]], diameters=[D],
                                             velocities=[[v0, 0, 0]], device=device, statistics=True)

@@ -96,14 +96,14 @@ def vibrate(config, state, *, gamma: float, frequency: float, cycles: float, sam
                                             device="cpu")
     period = sim.config.vibration.period
     every = max(1, int(round(period / sim.dt / samples_per_cycle)))
-    mass = sim.model.mass.numpy()
+    mass = sim.masses
     count = int(round(cycles * period / sim.dt / every))
     t, contacts, com, force = np.empty(count), np.empty(count, dtype=np.int64), np.empty(count), np.empty(count)
     for i in range(count):
         sim.step(every)
         t[i] = sim.time
         contacts[i] = sim.floor_contacts()
-        com[i] = float(np.dot(mass, sim.particle_state.position.numpy()[:, 2]) / mass.sum())
+        com[i] = float(sim.center_of_mass()[2])
         force[i] = -float(sim.wall_forces()["floor"][2])
     return {"time": t, "floor_contacts": contacts, "floor_force": force, "com": com, "period": period,
             "dt": sim.dt, "n": sim.n, "weight": float(mass.sum()) * sim.config.gravity}
@@ -123,7 +123,7 @@ def layer_rebound(config, state, *, speed: float = 0.15):
     # the settled packing keeps its contact overlaps (and a few slow rattlers): accept them
     sim = warpdem.Simulation.from_particles(cfg, positions=pos, diameters=state["diameter"], velocities=v,
                                             device="cpu", overlap_tolerance=1e-2)
-    mass = sim.model.mass.numpy()
+    mass = sim.masses
     t_c = math.pi * math.sqrt(mass.min() / (config["materials"]["particle"]["youngs_modulus"] * DIAMETER))
     every = max(1, int(round(t_c / 4 / sim.dt)))
     first = last = None
@@ -134,7 +134,7 @@ def layer_rebound(config, state, *, speed: float = 0.15):
             last = sim.time
         elif last is not None and sim.time - last > 50 * t_c:
             break
-    vz = float(np.dot(mass, sim.particle_state.velocity.numpy()[:, 2]) / mass.sum())
+    vz = float(np.dot(mass, sim.state()["velocity"][:, 2]) / mass.sum())
     return vz / speed, last - first, sim.steps
 
 

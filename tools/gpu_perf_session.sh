@@ -31,13 +31,16 @@ profile() {  # tree label cases
      --cases $3 ${PROFILE_ARGS:---steps 200} --json "$R/profile_$2.json" 2>&1 | grep -v "^Module" \
      | tee "$R/profile_$2.txt")
 }
-bench() {  # tree label cases
+bench() {  # tree label cases variants
   (cd "$1" && PYTHONPATH=$1${ORIG_PYTHONPATH:+:$ORIG_PYTHONPATH} timeout $(left) python3 -m warpdem.bench --device cuda:0 \
-     --cases $3 --variants ${VARIANTS:-graph} --warmup $WARMUP --steps $STEPS --json "$R/bench_$2.json" 2>&1 \
+     --cases $3 --variants ${4:-graph} --warmup $WARMUP --steps $STEPS --json "$R/bench_$2.json" 2>&1 \
      | grep -v "^Module" | tee "$R/bench_$2.txt")
 }
 profile "$ROOT" new "${PROFILE_CASES:-mono binary mixed}"
 [ -n "$BASE" ] && profile "$BASE" base "mono binary"
-bench "$ROOT" new "$CASES"
-[ -n "$BASE" ] && bench "$BASE" base "$BASE_CASES"
+bench "$ROOT" new "$CASES" graph
+# what the spatial sort gains (the mixed beds are scrambled; the lattice cases start in cell order)
+bench "$ROOT" new_unsorted "${UNSORTED_CASES:-mixed binary_mixed}" unsorted
+bench "$ROOT" new_stats "${STATS_CASES:-binary}" stats
+[ -n "$BASE" ] && bench "$BASE" base "$BASE_CASES" graph
 tar czf "$OUT/perf.tar.gz" -C "$OUT" perf && rm -rf "$R"

@@ -138,7 +138,7 @@ SETTLED_VARIANTS = ("float64", PERTURBED, PERTURBED_B, "positions", "velocities"
 
 def settled_run(variant, path, steps=10_000):
     sim = start(CFG, path, variant)
-    weight = float(sim.model.mass.numpy().sum() * 9.81)
+    weight = float(sim.masses.sum() * 9.81)
     e0, reservoir = energy(sim), sum(sim.kinetic_energy()) + sim.stored_elastic_energy()
     floor, worst = [], 0.0
     for k in range(steps):
@@ -196,7 +196,7 @@ def vibrated_run(variant, path, cycles, cfg=VIB_CFG):
     sim = start(cfg, path, variant, statistics=True)
     period = sim.config.vibration.period
     steps = int(round(cycles * period / sim.dt))
-    weight = float(sim.model.mass.numpy().sum() * 9.81)
+    weight = float(sim.masses.sum() * 9.81)
     t, zc, floor, residuals = [], [], [], []
     per_cycle = int(round(period / sim.dt))
     for k in range(1, steps + 1):

@@ -32,7 +32,7 @@ def main(argv=None):
     vib = sim.config.vibration
     print(f"{sim.n} particles, Gamma {vib.gamma(sim.config.gravity):.2f}, f {vib.frequency:g} Hz, "
           f"b {vib.amplitude * 1e6:.1f} um, dt {sim.dt:.3g} s ({vib.period / sim.dt:.0f} steps/cycle)")
-    mass = sim.model.mass.numpy()
+    mass = sim.masses
     per_sample = max(1, int(round(vib.period / 16 / sim.dt)))
     samples = int(math.ceil(args.cycles * 16))
     start = time.perf_counter()

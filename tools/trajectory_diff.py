@@ -22,8 +22,9 @@ wp.config.log_level = wp.LOG_WARNING
 from warpdem.bench import D1, build  # noqa: E402
 
 
-def run(steps: int, device: str, edge: float, settle: float) -> dict:
-    sim = build("mono", edge, device, use_graph=False)
+def run(steps: int, device: str, edge: float, settle: float, sort_interval=None) -> dict:
+    extra = {} if sort_interval is None else {"sort_interval": sort_interval}  # older trees lack the option
+    sim = build("mono", edge, device, use_graph=False, **extra)
     sim.settle(settle, damping_rate=3000.0)
     sim.step(steps)
     st = sim.state()
@@ -37,22 +38,26 @@ def main(argv=None):
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--edge", type=float, default=0.003)
     parser.add_argument("--settle", type=float, default=5.0e-4)
+    parser.add_argument("--sort-interval", type=int, default=None,
+                        help="steps between spatial reorderings (trees that have it; default: the tree's default)")
     group = parser.add_mutually_exclusive_group(required=True)
     group.add_argument("--save")
     group.add_argument("--compare")
     args = parser.parse_args(argv)
-    out = run(args.steps, args.device, args.edge, args.settle)
+    out = run(args.steps, args.device, args.edge, args.settle, args.sort_interval)
     if args.save:
         np.savez(args.save, **out)
         print(f"saved {args.save}: {len(out['position'])} particles, {out['rebuilds']} rebuilds")
         return 0
     ref = np.load(args.compare)
     dx = np.abs(out["position"] - ref["position"]).max() / D1
+    bitwise = all(np.array_equal(out[k], ref[k]) for k in ("position", "velocity", "angular_velocity"))
     dv = np.abs(out["velocity"] - ref["velocity"]).max() / max(np.abs(ref["velocity"]).max(), 1e-300)
     dw = np.abs(out["angular_velocity"] - ref["angular_velocity"]).max() / max(
         np.abs(ref["angular_velocity"]).max(), 1e-300)
     print(f"{args.steps} steps: max |dx| = {dx:.3e} d, max |dv| / max |v| = {dv:.3e}, "
-          f"max |dw| / max |w| = {dw:.3e}; rebuilds {out['rebuilds']} (reference {int(ref['rebuilds'])})")
+          f"max |dw| / max |w| = {dw:.3e}; bitwise equal: {bitwise}; rebuilds {out['rebuilds']} "
+          f"(reference {int(ref['rebuilds'])})")
     return 0 if dx < 1e-9 else 1
 
 

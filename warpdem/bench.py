@@ -178,16 +178,22 @@ def _mixed_particles(case: str, edge: float, seed: int = 1):
     return positions[order], np.tile(d, tiles * tiles)[order], np.tile(s, tiles * tiles)[order], edge
 
 
-def build(case: str, edge: float, device, gamma=4.0, frequency=40.0, use_graph=True, statistics=False):
+def build(case: str, edge: float, device, gamma=4.0, frequency=40.0, use_graph=True, statistics=False,
+          sort_interval=None):
+    """The case's Simulation on a box of lateral ``edge`` [m] (``sort_interval``: steps between spatial
+    reorderings, None = the default)."""
     vibration = {"gamma": gamma, "frequency": frequency}
+    neighbors = {} if sort_interval is None else {"sort_interval": int(sort_interval)}
     if case in MIXED:
         positions, diameters, species, width = _mixed_particles(case, edge)
-        config = {"container": {"size": [width, width, 0.12], "periodic": [True, True]}, "vibration": vibration}
+        config = {"container": {"size": [width, width, 0.12], "periodic": [True, True]}, "vibration": vibration,
+                  "neighbors": neighbors}
         return Simulation.from_particles(config, positions=positions, diameters=diameters, species=species,
                                          device=device, use_graph=use_graph, statistics=statistics)
     if case == "dense":
         positions, width = _dense_particles(edge)
-        config = {"container": {"size": [width, width, 0.12], "periodic": [True, True]}, "vibration": vibration}
+        config = {"container": {"size": [width, width, 0.12], "periodic": [True, True]}, "vibration": vibration,
+                  "neighbors": neighbors}
         return Simulation.from_particles(config, positions=positions, diameters=np.full(len(positions), D1),
                                          device=device, use_graph=use_graph, statistics=statistics,
                                          overlap_tolerance=1e-6)
@@ -195,8 +201,18 @@ def build(case: str, edge: float, device, gamma=4.0, frequency=40.0, use_graph=T
         "container": {"size": [edge, edge, 0.12]},
         "vibration": vibration,
         "particles": {"layers": LAYERS[case], "delta": 0.002, "jitter": 0.0005, "seed": 1},
+        "neighbors": neighbors,
     }
     return Simulation(config, device=device, use_graph=use_graph, statistics=statistics)
+
+
+#: Benchmark variants: how the step runs.
+VARIANTS = {
+    "graph": "CUDA graph replay, particles sorted in memory every neighbors.sort_interval steps (the default)",
+    "nograph": "kernel launches one by one",
+    "stats": "graph with collision/energy statistics on",
+    "unsorted": "graph, particles never reordered (sort_interval 0: the mixed cases stay scrambled)",
+}
 
 
 def _device_bytes(device):
@@ -228,7 +244,8 @@ def measure(case, edge, device, warmup, steps, variant="graph", settle=2.0e-3, c
     """
     t0 = time.perf_counter()
     before = _device_bytes(device)
-    sim = build(case, edge, device, use_graph=variant != "nograph", statistics=variant == "stats")
+    sim = build(case, edge, device, use_graph=variant != "nograph", statistics=variant == "stats",
+                sort_interval=0 if variant == "unsorted" else None)
     built = time.perf_counter() - t0
     if settle > 0:
         sim.settle(settle, damping_rate=3000.0)
@@ -238,6 +255,8 @@ def measure(case, edge, device, warmup, steps, variant="graph", settle=2.0e-3, c
     elapsed, rebuilds = _timed(sim, steps)
     contacts = _contacts_per_particle(sim)
     list_rows = sim.contacts.pairs.count.numpy()  # partners per half-list row (capacity is per row)
+    listed = sim.neighbors.pairs()  # device numbering: how far apart in memory a pair's particles are
+    index_gap = float(np.abs(listed[:, 1] - listed[:, 0]).mean() / sim.n) if len(listed) else 0.0
     after = _device_bytes(sim.device)
     measured = (after - before) / sim.n if before is not None else None
     pieces = []
@@ -266,6 +285,7 @@ def measure(case, edge, device, warmup, steps, variant="graph", settle=2.0e-3, c
         "capacity": sim.neighbors.capacity,
         "list_row_mean": float(list_rows.mean()),
         "list_row_max": int(list_rows.max()),
+        "pair_index_gap": index_gap,
         "rebuilds": rebuilds,
         "bytes_per_particle": sim.memory_bytes() / sim.n,
         "measured_device_bytes_per_particle": measured,
@@ -299,9 +319,8 @@ def main(argv=None):
     parser.add_argument("--steps", type=int, default=2000, help="timed steps (layer still on the floor)")
     parser.add_argument("--cycles", type=float, default=0.0, help="also time this many whole drive cycles")
     parser.add_argument("--chunks", type=int, default=20, help="timed pieces per cycle")
-    parser.add_argument("--variants", nargs="+", default=["graph"], choices=["graph", "nograph", "stats"],
-                        help="graph: CUDA graph replay; nograph: kernel launches one by one; stats: graph with "
-                             "collision/energy statistics on")
+    parser.add_argument("--variants", nargs="+", default=["graph"], choices=list(VARIANTS),
+                        help="; ".join(f"{k}: {v}" for k, v in VARIANTS.items()))
     parser.add_argument("--json", default=None, help="write the results to this file")
     args = parser.parse_args(argv)
     wp.config.log_level = wp.LOG_WARNING

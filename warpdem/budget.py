@@ -33,7 +33,8 @@ def state_bytes(n: int, capacity: int, pair_rolling: bool = False, wall_rolling:
     state = 24 * 5  # position, velocity, angular velocity, force, torque (vec3d)
     model = 8 * 6 + 4  # radius, mass, inverse mass and inertia, two stiffnesses (float64), species (int32)
     neighbor_list = 24 + 12  # reference positions (vec3d), binned points (vec3 float32)
-    per_particle = state + model + neighbor_list
+    order = 4  # the user's index of each device index (int32)
+    per_particle = state + model + neighbor_list + order
     return (n * per_particle + 2 * table_bytes(n, capacity, pair_rolling)
             + table_bytes(n, len(WALL_NAMES), wall_rolling))
 

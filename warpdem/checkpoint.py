@@ -1,6 +1,7 @@
 """Checkpoints: the complete device state of a Simulation in one .npz file, written atomically.
 
-Contents: particle state and the forces of the current step (velocity Verlet needs them),
+Contents: particle state and the forces of the current step (velocity Verlet needs them), in
+device order with the order itself (``particle_ids``: the user's index at each device index),
 the pair contact table (partners, F_n, S, F_t, sliding) with the neighbour list's reference
 positions and rebuild bookkeeping, the wall contact table, the device clock, statistics
 accumulators, plus metadata: step, time, dt, config physics hash, warpdem and warp versions.
@@ -30,12 +31,14 @@ from .stats import INTERVAL_FIELDS
 
 #: Version of the checkpoint layout. 1: before versions were recorded (same arrays, loads);
 #: 2: "format" in the metadata; 3: contact tables slot-major ("contact_layout"), older ones are
-#: reordered on loading.
-CHECKPOINT_FORMAT = 3
+#: reordered on loading; 4: arrays in the device order of spatial reordering, with ``particle_ids``
+#: (older ones are in the user's order).
+CHECKPOINT_FORMAT = 4
 
 
-#: Statistics accumulators newer than some checkpoints of the same format: absent ones start at zero.
-STATS_ADDED_LATER = ("stats_work_slide",)
+#: Arrays newer than some checkpoints of the same format: absent ones start at zero (a statistics
+#: accumulator; the neighbour list's rehome flag, off in every run before spatial reordering).
+ADDED_LATER = ("stats_work_slide", "nl_rehome")
 
 
 class CheckpointError(WarpdemError):
@@ -112,10 +115,16 @@ def load_checkpoint(sim, path) -> dict:
             if "pair_partner" in data and sim.n and data["pair_partner"].shape[0] != sim.n * sim.contacts.capacity:
                 # the table had grown (or the config's starting capacity differs): take the checkpoint's size
                 sim.set_contact_capacity(data["pair_partner"].shape[0] // sim.n)
+            # the device order the arrays were saved in (before spatial reordering: the user's order);
+            # the model is rebuilt in the user's order, so it is brought into that order first
+            ids = data["particle_ids"] if "particle_ids" in data else np.arange(sim.n)
+            sim.adopt_order(ids)
             for name, arr in _arrays(sim).items():
+                if name == "particle_ids":
+                    continue
                 if name not in data:
-                    if name in STATS_ADDED_LATER and "stats_work_diss" in data:
-                        arr.zero_()  # statistics accumulator newer than the checkpoint: restarts from zero
+                    if name in ADDED_LATER and (name != "stats_work_slide" or "stats_work_diss" in data):
+                        arr.zero_()  # newer than the checkpoint: starts from zero
                         continue
                     raise CheckpointError(f"checkpoint {path} lacks '{name}' (statistics on now but off then?)")
                 values = data[name]

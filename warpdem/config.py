@@ -11,7 +11,8 @@ the closest valid key suggested. SI units everywhere. Sections and keys::
                   static_friction, dynamic_friction, tangential_stiffness_ratio,
                   rolling_resistance (mu_r, 0 = off)
     time:         dt [s] (null = automatic), dt_fraction (of the shortest contact time)
-    neighbors:    skin [m] (null = 0.2 x smallest diameter), capacity (null = automatic)
+    neighbors:    skin [m] (null = 0.2 x smallest diameter), capacity (null = automatic),
+                  sort_interval [steps] (spatial reordering, 0 = off)
     guard:        check_interval [steps], speed_limit [m/s], penetration_limit [radii]
 """
 
@@ -66,8 +67,9 @@ class OutputConfig:
 @dataclass(frozen=True)
 class NeighborConfig:
     skin: float | None = None  # [m]; None = 0.2 * smallest diameter
-    capacity: int | None = None  # partners per particle; None = from the size distribution
-    bucket_capacity: int | None = None  # particles per cell-list bucket; None = from the size distribution
+    capacity: int | None = None  # starting pair slots per particle; None = INITIAL_CAPACITY (grown as needed)
+    sort_interval: int = 1000  # steps between spatial reorderings of the particles in memory; 0 = never
+    bucket_capacity: int | None = None  # no effect since the cell list is sorted (kept so old configs load)
 
 
 @dataclass(frozen=True)
@@ -301,6 +303,8 @@ def physics_hash(config: SimulationConfig) -> str:
     import json
 
     mapping = {k: v for k, v in resolved_mapping(config).items() if k not in _NON_PHYSICS}
+    # the memory order of the particles changes only the order of floating-point sums
+    mapping["neighbors"] = {k: v for k, v in mapping["neighbors"].items() if k != "sort_interval"}
     mapping["time"] = {k: v for k, v in mapping["time"].items() if k not in ("duration", "cycles")}
     return hashlib.sha256(json.dumps(mapping, sort_keys=True, default=str).encode()).hexdigest()
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import warp as wp
 
-from .kernels.contacts import ContactTable
+from .kernels.contacts import ContactTable, gather_rows
 from .kernels.ids import WALL_NAMES
 
 
@@ -58,13 +58,14 @@ def table_bytes(rows: int, capacity: int, rolling: bool = False) -> int:
     return rows * 4 + rows * capacity * per_slot
 
 
+def held_fields(table: ContactTable) -> list[str]:
+    """Names of the arrays the table holds: ``count`` and every per-slot field it allocates."""
+    return ["count", *(f.name for f in CONTACT_FIELDS if table.rolling or not f.rolling_only)]
+
+
 def table_arrays(table: ContactTable, prefix: str) -> dict:
     """name -> device array of every array the table holds (checkpoint names ``<prefix>_<field>``)."""
-    out = {f"{prefix}_count": table.count}
-    for f in CONTACT_FIELDS:
-        if table.rolling or not f.rolling_only:
-            out[f"{prefix}_{f.name}"] = getattr(table, f.name)
-    return out
+    return {f"{prefix}_{name}": getattr(table, name) for name in held_fields(table)}
 
 
 #: Layout of the flat per-slot arrays, recorded in checkpoints: "slot-major" (k * rows + row).
@@ -137,6 +138,19 @@ class Contacts:
         self.pairs = fresh
         self.scratch = allocate_table(self.n, capacity, self.device, rolling)
         self.capacity = capacity
+
+    def permute(self, perm: wp.array, inverse: wp.array):
+        """The particles moved from device index perm[s] to s (``inverse``: the new index of each old
+        one): rows move with their particle, partners are renumbered, every buffer is kept (captured
+        graphs stay valid). A pair may then sit in the row of its higher index until the next rebuild."""
+        for table, scratch, pair_rows in ((self.pairs, self.scratch, 1),
+                                          (self.walls, allocate_table(self.n, len(WALL_NAMES), self.device,
+                                                                      bool(self.walls.rolling)), 0)):
+            for name in held_fields(scratch):  # unused slots come out zero: the device state stays reproducible
+                getattr(scratch, name).zero_()
+            wp.launch(gather_rows, self.n, inputs=[table, perm, inverse, pair_rows, scratch], device=self.device)
+            for name in held_fields(table):
+                wp.copy(getattr(table, name), getattr(scratch, name))
 
     def arrays(self) -> dict:
         """Every array a checkpoint must hold (names ``pair_*`` and ``wall_*``)."""

@@ -241,7 +241,7 @@ class Run:
         if removed:
             self.log.info("removed %s left by a run that never reached a checkpoint", ", ".join(removed))
         self.writer = TrajectoryWriter(
-            self.run_dir, diameter=2 * sim.model.radius.numpy(), species=sim.model.species.numpy(),
+            self.run_dir, diameter=sim.diameters, species=sim.species,
             box_edges=config.box.lengths, periodic=(*config.box.periodic, False),
             config_yaml=self.config_text, compression=config.output.compression,
             velocities=config.output.velocities,

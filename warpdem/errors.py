@@ -18,7 +18,7 @@ class SimulationError(WarpdemError, RuntimeError):
 
 
 class ContactCapacityError(SimulationError):
-    """A contact row or cell bucket needed more slots than the tables can grow to (int32 addressing)."""
+    """A contact row needed more slots than the pair table can grow to (int32 addressing)."""
 
     def __init__(self, message, *, needed, capacity, particle=None):
         super().__init__(message)

@@ -111,14 +111,14 @@ class Integrator:
             after_chunk(k)
 
     def _grow_while_halted(self):
-        """Grow the overflowed tables and rebuild the list until it fits (a fuller bucket can reveal a longer row)."""
+        """Grow the pair rows that overflowed and rebuild the list until it fits."""
         while (need := self.neighbors.overflow()) is not None:
             before = len(self.neighbors.growths)
-            self.neighbors.grow(*need)
+            self.neighbors.grow(need)
             self.drop_graphs()  # captured with the old tables
             for table, old, new, _ in self.neighbors.growths[before:]:
                 log.info("step %d: %s grown from %d to %d (a rebuild needed %d)", int(self.clock.numpy()[0]),
-                         table, old, new, need[0] if table.startswith("pair") else need[1])
+                         table, old, new, need)
             self.neighbors.rebuild(self.state.position)
 
     def _graph_for(self, mode, drive, damping_rate, stats):

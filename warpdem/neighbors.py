@@ -1,7 +1,8 @@
 """Verlet neighbour list over the contact tables (launcher for ``warpdem.kernels.neighbors``).
 
-Broadphase: a binned cell list with preallocated buckets (``kernels/neighbors.py``); every
-rebuild is kernels only, so it can run inside a CUDA graph's conditional node.
+Broadphase: a cell list sorted by bucket (``kernels/neighbors.py``: keys, a stable radix sort,
+bucket ranges), preallocated; every rebuild is kernels only, so it can run inside a CUDA graph's
+conditional node.
 
 A half list: row i holds the partners j > i within r_i + r_j + skin at the last build, in the
 pair table of :mod:`warpdem.contacts`, each slot carrying that pair's contact history.
@@ -9,10 +10,11 @@ Rebuilds are decided on the device (some particle moved more than skin/2 relativ
 displacement) and run under ``wp.capture_if``, so a captured step replays without host
 synchronisation.
 
-Tables sized from measurement: a rebuild whose rows or buckets do not fit halts the step (see
-``kernels/neighbors.py``); :meth:`NeighborList.grow` then enlarges what overflowed, by
+Tables sized from measurement: a rebuild whose rows do not fit halts the step (see
+``kernels/neighbors.py``); :meth:`NeighborList.grow` then enlarges the pair rows by
 :data:`GROWTH` over the measured need, and the integrator finishes the step. The pair table
 starts at :data:`INITIAL_CAPACITY` slots per row unless the config fixes a starting capacity.
+The cell list has no per-cell capacity, so it never overflows.
 """
 
 from __future__ import annotations
@@ -34,12 +36,12 @@ _PACKING_BOUND = 0.75
 #: Pair slots per row a table starts with (grown on the first rebuild that needs more).
 INITIAL_CAPACITY = 8
 
-#: A grown table holds this factor over the longest row (or fullest bucket) that did not fit, plus one.
+#: A grown table holds this factor over the longest row that did not fit, plus one.
 GROWTH = 1.25
 
 
 def grown_size(needed: int) -> int:
-    """Slots to allocate for a measured need of ``needed`` (headroom for the rows still growing)."""
+    """Slots per row to allocate for a measured need of ``needed`` (headroom for the rows still growing)."""
     return int(math.ceil(GROWTH * needed)) + 1
 
 
@@ -56,13 +58,6 @@ def estimate_capacity(diameters, skin: float) -> int:
     return max(8, int(math.ceil(_PACKING_BOUND * shell / r_min**3)))
 
 
-def estimate_bucket_capacity(diameters, skin: float) -> int:
-    """Particles one cell (edge 2 r_max + skin) can hold: densest packing of the smallest spheres, x 1.5."""
-    r_min = 0.5 * float(np.min(diameters))
-    width = float(np.max(diameters)) + skin
-    return max(8, int(math.ceil(1.5 * _PACKING_BOUND * width**3 / (4.0 / 3.0 * math.pi * r_min**3))))
-
-
 def bucket_dims(lengths, width: float, n: int) -> tuple[int, int, int]:
     """Bucket table dimensions: the box in x and y, and in z about two buckets per particle (at least 8 layers).
 
@@ -77,7 +72,7 @@ def bucket_dims(lengths, width: float, n: int) -> tuple[int, int, int]:
 
 
 class NeighborList:
-    """Half Verlet list on a binned cell list; it indexes the pair table of a :class:`~warpdem.contacts.Contacts`.
+    """Half Verlet list on a sorted cell list; it indexes the pair table of a :class:`~warpdem.contacts.Contacts`.
 
     A rebuild writes the new rows into ``contacts.scratch`` (carrying the history of pairs that
     stay listed) and copies them back into ``contacts.pairs``.
@@ -87,11 +82,9 @@ class NeighborList:
         box: device box record (lengths [m], periodic flags).
         skin: list skin [m].
         contacts: the contact tables whose pair rows this list fills.
-        bucket_capacity: starting particles per bucket (None: from the size distribution).
     """
 
-    def __init__(self, radius: wp.array, box: BoxStruct, *, skin: float, contacts, device,
-                 bucket_capacity: int | None = None):
+    def __init__(self, radius: wp.array, box: BoxStruct, *, skin: float, contacts, device):
         self.device = device
         self.n = radius.shape[0]
         self.radius = radius
@@ -100,15 +93,15 @@ class NeighborList:
         self.contacts = contacts
         self.max_radius = float(np.max(radius.numpy())) if self.n else 0.0
         self.cell_width = 2.0 * self.max_radius + self.skin
-        diameters = 2.0 * radius.numpy()
         grid = CellGrid()
         grid.width = self.cell_width
         lengths = tuple(float(box.lengths[k]) for k in range(3))
         grid.dims = wp.vec3i(*bucket_dims(lengths, self.cell_width, self.n))
-        grid.bucket_capacity = int(bucket_capacity or estimate_bucket_capacity(diameters, self.skin))
         buckets = int(grid.dims[0] * grid.dims[1] * grid.dims[2])
-        grid.count = wp.zeros(buckets, dtype=wp.int32, device=device)
-        grid.members = wp.zeros(buckets * grid.bucket_capacity, dtype=wp.int32, device=device)
+        grid.keys = wp.zeros(2 * max(self.n, 1), dtype=wp.int32, device=device)  # the radix sort needs 2N
+        grid.order = wp.zeros(2 * max(self.n, 1), dtype=wp.int32, device=device)
+        grid.start = wp.zeros(buckets, dtype=wp.int32, device=device)
+        grid.end = wp.zeros(buckets, dtype=wp.int32, device=device)
         self.grid = grid
         self.buckets = buckets
         self._sum_blocks = max(1, -(-self.n // int(kn.SUM_BLOCK)))
@@ -118,24 +111,30 @@ class NeighborList:
         self.displacement_sum = wp.zeros(1, dtype=wp.vec3d, device=device)
         self.rebuild_flag = wp.ones(1, dtype=wp.int32, device=device)
         self.rebuilds = wp.zeros(1, dtype=wp.int64, device=device)
-        #: overflow flags of the last rebuild (kernels.neighbors HALTED, NEEDED_SLOTS, NEEDED_BUCKET)
-        self.halt = wp.zeros(3, dtype=wp.int32, device=device)
+        #: 1 after the particles were reordered: the next rebuild looks for a pair's history in both rows
+        self.rehome = wp.zeros(1, dtype=wp.int32, device=device)
+        #: overflow flags of the last rebuild (kernels.neighbors HALTED, NEEDED_SLOTS)
+        self.halt = wp.zeros(2, dtype=wp.int32, device=device)
         self.growths = []  # (table, old size, new size, rebuilds before it) of every growth, in order
+        if self.n:
+            # the sort's scratch is sized on its first call: make that call here, outside any CUDA graph
+            # capture (a capture that has to grow it breaks the CUDA context: NVIDIA/warp#1373)
+            wp.utils.radix_sort_pairs(grid.keys, grid.order, self.n)
 
     @property
     def capacity(self) -> int:
         """Pair slots per row of the contact table (it grows when a row needs more)."""
         return self.contacts.capacity
 
-    def overflow(self) -> tuple[int, int] | None:
-        """(longest row, fullest bucket) that did not fit in the last rebuild (0 where it fit), or None (host read)."""
+    def overflow(self) -> int | None:
+        """Partners of the longest row that did not fit in the last rebuild, or None if it fit (host read)."""
         flags = self.halt.numpy()
         if flags[int(kn.HALTED)] == 0:
             return None
-        return int(flags[int(kn.NEEDED_SLOTS)]), int(flags[int(kn.NEEDED_BUCKET)])
+        return int(flags[int(kn.NEEDED_SLOTS)])
 
-    def grow(self, needed_slots: int, needed_bucket: int):
-        """Enlarge the pair rows and/or the buckets that overflowed and clear the halt (graphs must be recaptured)."""
+    def grow(self, needed_slots: int):
+        """Enlarge the pair rows to hold ``needed_slots`` partners and clear the halt (graphs must be recaptured)."""
         if needed_slots > self.capacity:
             new = grown_size(needed_slots)
             if self.n * new > MAX_TABLE_SLOTS:
@@ -145,29 +144,38 @@ class NeighborList:
                     capacity=self.capacity)
             self.growths.append(("pair slots per row", self.capacity, new, self.rebuild_count()))
             self.contacts.resize(new)
-        if needed_bucket > self.grid.bucket_capacity:
-            new = grown_size(needed_bucket)
-            if self.buckets * new > MAX_TABLE_SLOTS:
-                raise ContactCapacityError(
-                    f"a cell holds {needed_bucket} particles; {self.buckets} buckets x {new} exceed int32 "
-                    f"addressing: particles piled far above the layer, or heavily overlapping",
-                    needed=needed_bucket, capacity=self.grid.bucket_capacity)
-            self.growths.append(("particles per cell bucket", self.grid.bucket_capacity, new, self.rebuild_count()))
-            self.grid.bucket_capacity = new
-            self.grid.members = wp.zeros(self.buckets * new, dtype=wp.int32, device=self.device)
         self.halt.zero_()
 
     def arrays(self) -> dict:
         """The list's own state a checkpoint must hold (reference positions, rebuild bookkeeping)."""
-        return {"nl_reference": self.reference, "nl_rebuild_flag": self.rebuild_flag, "nl_rebuilds": self.rebuilds}
+        return {"nl_reference": self.reference, "nl_rebuild_flag": self.rebuild_flag, "nl_rebuilds": self.rebuilds,
+                "nl_rehome": self.rehome}
 
     def rebuild_count(self) -> int:
         """Completed rebuilds (host read)."""
         return int(self.rebuilds.numpy()[0])
 
     def grid_bytes(self) -> int:
-        """Device bytes of the bucket table."""
-        return self.buckets * 4 * (1 + self.grid.bucket_capacity)
+        """Device bytes of the cell list: bucket ranges, sort keys and order (the float32 points are in
+        ``budget.state_bytes``)."""
+        return self.buckets * 8 + max(self.n, 1) * 16
+
+    def spatial_order(self, position: wp.array) -> wp.array:
+        """Particle indices sorted by cell at ``position`` (index order within a cell), device (N,) int32.
+
+        The view aliases the cell list's scratch: use it before the next rebuild.
+        """
+        wp.launch(kn.position_keys, self.n, inputs=[position, self.box, self.grid], device=self.device)
+        wp.utils.radix_sort_pairs(self.grid.keys, self.grid.order, self.n)
+        return self.grid.order[: self.n]
+
+    def permuted(self, perm: wp.array, gather):
+        """The particles were reordered (new s = old perm[s]): carry the reference positions along and
+        let the next rebuild find pairs stored the other way round."""
+        moved = wp.empty_like(self.reference)
+        wp.launch(gather, self.n, inputs=[self.reference, perm, moved], device=self.device)
+        wp.copy(self.reference, moved)
+        self.rehome.fill_(1)
 
     def update(self, position: wp.array):
         """Flag a rebuild if needed (on the device) and run it conditionally."""
@@ -192,25 +200,29 @@ class NeighborList:
             return
         wp.launch(kn.prepare_grid_points, self.n, inputs=[position, self.box, self.points, self.reference],
                   device=self.device)
+        wp.launch(kn.bucket_keys, self.n, inputs=[self.points, self.grid], device=self.device)
+        wp.utils.radix_sort_pairs(self.grid.keys, self.grid.order, self.n)
         wp.launch(kn.clear_buckets, self.buckets, inputs=[self.grid], device=self.device)
-        wp.launch(kn.bin_particles, self.n, inputs=[self.points, self.grid, self.halt], device=self.device)
+        wp.launch(kn.bucket_ranges, self.n, inputs=[self.grid, self.n], device=self.device)
         wp.launch(
             kn.build_neighbor_list,
             self.n,
             inputs=[
                 self.grid, self.points, self.radius, self.max_radius, self.skin, self.box,
-                self.contacts.pairs, self.contacts.scratch, self.halt,
+                self.contacts.pairs, self.contacts.scratch, self.rehome, self.halt,
             ],
             device=self.device,
         )
         wp.launch(kn.copy_contact_rows, self.n,
-                  inputs=[self.contacts.scratch, self.contacts.pairs, self.rebuild_flag, self.rebuilds, self.halt],
+                  inputs=[self.contacts.scratch, self.contacts.pairs, self.rebuild_flag, self.rebuilds, self.rehome,
+                          self.halt],
                   device=self.device)
 
     def pairs(self) -> np.ndarray:
-        """All listed pairs (i, j), i < j, as an int array of shape (M, 2) (host copy)."""
+        """All listed pairs (i, j), i < j, as an int array of shape (M, 2), in this list's (device) numbering."""
         view = self.contacts.pair_view()
         count, partner = view["count"], view["partner"]
         listed = np.arange(self.capacity)[None, :] < count[:, None]
         rows = np.nonzero(listed)[0]
-        return np.stack([rows, partner[listed].astype(np.int64)], axis=1)
+        pairs = np.stack([rows, partner[listed].astype(np.int64)], axis=1)
+        return np.sort(pairs, axis=1)

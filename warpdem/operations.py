@@ -198,25 +198,20 @@ class Observables(Operation):
     def __init__(self, steps_per_cycle: float, samples_per_cycle: int):
         super().__init__(per_cycle(steps_per_cycle, samples_per_cycle))
         self.series: dict[str, list] = {"step": [], "time": []}
-        self._mass = None
 
     def start(self, run):
         self.act(run)
 
     def act(self, run):
         sim = run.sim
-        if self._mass is None:
-            self._mass = sim.model.mass.numpy()
         trans, rot = sim.kinetic_energy()
-        z = sim.particle_state.position.numpy()[:, 2]
-        radius = sim.model.radius.numpy()
         row = {
             "container_displacement": float(run.config.vibration.displacement(sim.time)),
             "drive_phase": run.phase(),
             "kinetic_translational": trans,
             "kinetic_rotational": rot,
-            "com_height": float(np.sum(self._mass * z) / self._mass.sum()),
-            "floor_clearance": float(np.min(z - radius)),
+            "com_height": float(sim.center_of_mass()[2]),
+            "floor_clearance": sim.floor_clearance(),
             "floor_contacts": sim.floor_contacts(),
         }
         self.series["step"].append(sim.steps)

@@ -47,6 +47,7 @@ from .materials import (
 from .contacts import Contacts
 from .integrator import Integrator
 from .neighbors import INITIAL_CAPACITY, NeighborList
+from .ordering import ParticleOrder
 from .stats import Statistics, disabled_stats
 from .validation import validate_particles
 
@@ -96,11 +97,11 @@ class Simulation:
         self._step = 0
         self._open_buffers = None
         self._floor_count = None
+        self.statistics = None
         self._setup(**_particles)
         self._no_stats = disabled_stats(self.device)
-        self.statistics = None
         if statistics:
-            self.statistics = Statistics(self, species_count=int(self.model.species.numpy().max()) + 1)
+            self.statistics = Statistics(self, species_count=int(self._species.max()) + 1)
             self.statistics.reset()
 
     @classmethod
@@ -168,6 +169,9 @@ class Simulation:
         )
         model.species = wp.array(species, dtype=wp.int32, device=dev)
         self.model = model
+        self._diameters = np.array(diameters, dtype=np.float64)  # the user's order (host copies)
+        self._species = np.array(species, dtype=np.int32)
+        self._masses = np.array(mass, dtype=np.float64)
         state = ParticleState()  # how they move (every step)
         state.position = wp.array(positions, dtype=wp.vec3d, device=dev)
         state.velocity = wp.array(velocities, dtype=wp.vec3d, device=dev)
@@ -226,10 +230,11 @@ class Simulation:
 
         self.contacts = Contacts(n, capacity, dev, pair_rolling=cfg.particle_particle.has_rolling_resistance,
                                  wall_rolling=cfg.particle_wall.has_rolling_resistance)
-        self.neighbors = NeighborList(
-            model.radius, box, skin=self.skin, contacts=self.contacts, device=dev,
-            bucket_capacity=cfg.neighbors.bucket_capacity,
-        )
+        self.neighbors = NeighborList(model.radius, box, skin=self.skin, contacts=self.contacts, device=dev)
+        if cfg.neighbors.bucket_capacity is not None:
+            log.warning("neighbors.bucket_capacity has no effect: the cell list is sorted and has no per-cell "
+                        "capacity; remove the key")
+        self.order = ParticleOrder(n, dev, cfg.neighbors.sort_interval)
         check_periodic_width(cfg, float(np.max(diameters)), self.skin)
         self.integrator = Integrator(
             model=self.model, state=self.particle_state, contacts=self.contacts, neighbors=self.neighbors,
@@ -237,6 +242,8 @@ class Simulation:
             clock=self.clock, errors=errors, dt=self.dt, speed_limit=cfg.guard.speed_limit,
             penetration_limit=cfg.guard.penetration_limit, device=dev, use_graph=self._use_graph,
         )
+        if self.order.interval > 0:
+            self.sort_particles()  # the user's order can be anything: start from a spatial one
         # the forces of t = 0 (velocity Verlet needs them); no history increment
         self.integrator.initial_forces(drive=self._drive, stats=disabled_stats(dev))
         self._check_errors()
@@ -249,8 +256,41 @@ class Simulation:
                                 chunk=self.config.guard.check_interval, after_chunk=self._after_chunk)
 
     def _after_chunk(self, steps):
-        self._step += steps
+        before, self._step = self._step, self._step + steps
         self._check_errors()
+        if self.order.due(before, self._step):
+            self.sort_particles()
+
+    # -------------------------------------------------------- memory order
+    def _per_particle_arrays(self):
+        """(arrays, blocks) of every per-particle device array outside the contact tables and the list."""
+        m, p = self.model, self.particle_state
+        arrays = [m.radius, m.mass, m.inv_mass, m.inv_inertia, m.stiffness, m.wall_stiffness, m.species,
+                  p.position, p.velocity, p.angular_velocity, p.force, p.torque]
+        blocks = []
+        if self.statistics is not None:
+            extra, blocks = self.statistics.per_particle_arrays()
+            arrays += extra
+        return arrays, blocks
+
+    def _apply_order(self, perm):
+        arrays, blocks = self._per_particle_arrays()
+        self.order.apply(perm, arrays=arrays, blocks=blocks, contacts=self.contacts, neighbors=self.neighbors)
+
+    def sort_particles(self):
+        """Sort the particles in device memory by cell now (``warpdem.ordering``); results do not change
+        beyond the order of floating-point sums. Runs by itself every ``neighbors.sort_interval`` steps."""
+        self._apply_order(self.neighbors.spatial_order(self.particle_state.position))
+
+    def adopt_order(self, ids):
+        """Put the particles in the device order ``ids`` (ids[s]: the user's index at device index s;
+        checkpoint loading: the model is rebuilt in the user's order, the state is then restored)."""
+        ids = np.asarray(ids, dtype=np.int64)
+        if ids.shape != (self.n,) or not np.array_equal(np.sort(ids), np.arange(self.n)):
+            raise ValueError(f"particle ids must be a permutation of 0..{self.n - 1}")
+        where = np.empty(self.n, dtype=np.int64)
+        where[self.order.user_ids] = np.arange(self.n)  # device index of each user particle now
+        self._apply_order(wp.array(where[ids].astype(np.int32), dtype=wp.int32, device=self.device))
 
     def step(self, n: int = 1):
         """Advance n time steps of the vibrated container."""
@@ -312,7 +352,7 @@ class Simulation:
         value = self._errors.value.numpy()
         codes = np.flatnonzero(raised)
         code = int(codes[np.argmin(step[codes])])  # the first event (each code keeps its own first one)
-        i, s, v = int(particle[code]), int(step[code]), float(value[code])
+        i, s, v = self.order.user_index(int(particle[code])), int(step[code]), float(value[code])
         where = f"at step {s} (t = {s * self.dt:.6g} s), particle {i}"
         if code == kerr.WALL_PENETRATION:
             detail = f"overlap {v:.3g} radii > limit {self.config.guard.penetration_limit}"
@@ -333,10 +373,25 @@ class Simulation:
         return self._step
 
     def state_arrays(self) -> dict:
-        """The evolving device arrays (checkpoints): x, v, w, F, tau and the clock."""
+        """The evolving device arrays (checkpoints; device order): x, v, w, F, tau, the clock and the order."""
         p = self.particle_state
         return {"position": p.position, "velocity": p.velocity, "angular_velocity": p.angular_velocity,
-                "force": p.force, "torque": p.torque, "clock": self.clock}
+                "force": p.force, "torque": p.torque, "clock": self.clock, **self.order.arrays()}
+
+    @property
+    def diameters(self) -> np.ndarray:
+        """Particle diameters [m], in the user's order (copy)."""
+        return self._diameters.copy()
+
+    @property
+    def species(self) -> np.ndarray:
+        """Species labels, in the user's order (copy)."""
+        return self._species.copy()
+
+    @property
+    def masses(self) -> np.ndarray:
+        """Particle masses [kg], in the user's order (copy)."""
+        return self._masses.copy()
 
     def set_contact_capacity(self, capacity: int):
         """Reallocate the pair tables with ``capacity`` slots per row, empty (checkpoint loading)."""
@@ -363,14 +418,14 @@ class Simulation:
         return int(self.neighbors.rebuilds.numpy()[0])
 
     def state(self) -> dict[str, np.ndarray]:
-        """Numpy copies of the per-particle arrays (container frame, SI units).
+        """Numpy copies of the per-particle arrays (container frame, SI units), in the user's order.
 
         Keys: ``position`` [m] (wrapped into the box on periodic axes), ``position_unwrapped``,
         ``velocity`` [m/s] relative to the container, ``angular_velocity`` [rad/s],
         ``diameter`` [m], ``species``, ``force`` [N], ``torque`` [N m].
         """
-        m, p = self.model, self.particle_state
-        unwrapped = p.position.numpy().copy()
+        p, user = self.particle_state, self.order.to_user
+        unwrapped = user(p.position.numpy())
         wrapped = unwrapped.copy()
         for axis in range(2):
             if self.config.box.periodic[axis]:
@@ -379,13 +434,40 @@ class Simulation:
         return {
             "position": wrapped,
             "position_unwrapped": unwrapped,
-            "velocity": p.velocity.numpy().copy(),
-            "angular_velocity": p.angular_velocity.numpy().copy(),
-            "diameter": 2.0 * m.radius.numpy(),
-            "species": m.species.numpy().copy(),
-            "force": p.force.numpy().copy(),
-            "torque": p.torque.numpy().copy(),
+            "velocity": user(p.velocity.numpy()),
+            "angular_velocity": user(p.angular_velocity.numpy()),
+            "diameter": self.diameters,
+            "species": self.species,
+            "force": user(p.force.numpy()),
+            "torque": user(p.torque.numpy()),
         }
+
+    def pair_contacts(self, *, open_only: bool = True) -> dict[str, np.ndarray]:
+        """The pair contact table in the user's numbering, one entry per listed pair (host copy).
+
+        Keys: ``pairs`` (M, 2) user indices (i < j), ``normal_force`` F_n [N], ``overlap`` S [m]
+        (0: not touching), ``tangential_force`` F_t on particle i [N], ``sliding`` (0/1) and, with
+        rolling resistance on, ``rolling_torque`` on i [N m]; rows sorted by (i, j). ``open_only``:
+        only the pairs touching now (S > 0), else every pair of the neighbour list.
+        """
+        view, ids = self.contacts.pair_view(), self.order.user_ids
+        listed = np.arange(self.contacts.capacity)[None, :] < view["count"][:, None]
+        rows, slots = np.nonzero(listed)
+        keep = view["overlap"][rows, slots] > 0 if open_only else np.ones(len(rows), dtype=bool)
+        rows, slots = rows[keep], slots[keep]
+        a, b = ids[rows], ids[view["partner"][rows, slots]]
+        turned = a > b  # stored in the row of the higher user index: F_t and M_r act on that particle
+        pairs = np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1)
+        order = np.lexsort((pairs[:, 1], pairs[:, 0]))
+        out = {"pairs": pairs[order]}
+        for name in ("normal_force", "overlap", "sliding", "tangential_force", "rolling_torque"):
+            if name not in view:
+                continue
+            values = view[name][rows, slots]
+            if name in ("tangential_force", "rolling_torque"):
+                values = np.where(turned[:, None], -values, values)
+            out[name] = values[order]
+        return out
 
     def wall_forces(self) -> dict[str, np.ndarray]:
         """Contact force [N] exerted by the particles on each wall, shape (3,) per wall name."""
@@ -409,9 +491,19 @@ class Simulation:
         z = self.particle_state.position.numpy()[:, 2]
         return float(np.sum(self.model.mass.numpy() * self.config.gravity * z))
 
+    def center_of_mass(self) -> np.ndarray:
+        """Centre of mass [m], shape (3,), container frame, unwrapped positions."""
+        m = self.model.mass.numpy()
+        return (m[:, None] * self.particle_state.position.numpy()).sum(axis=0) / m.sum()
+
+    def floor_clearance(self) -> float:
+        """Smallest z - r over the particles [m] (negative: some particle presses into the floor)."""
+        return float(np.min(self.particle_state.position.numpy()[:, 2] - self.model.radius.numpy()))
+
     def open_contacts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Per particle: stored elastic energy of the contacts it owns [J], open pair contacts it
-        owns (pairs are owned by the lower index) and open wall contacts; computed on the device."""
+        """Per particle, in the user's order: stored elastic energy of the contacts it owns [J], open
+        pair contacts it owns (a pair is owned by the particle whose contact row holds it) and open wall
+        contacts; computed on the device."""
         if self._open_buffers is None:
             self._open_buffers = (wp.zeros(self.n, dtype=wp.float64, device=self.device),
                                   wp.zeros(self.n, dtype=wp.int32, device=self.device),
@@ -420,7 +512,8 @@ class Simulation:
         wp.launch(kstats.open_contact_energy, self.n,
                   inputs=[self.model, self.contacts.pairs, self.contacts.walls, self._pp, self._pw,
                           energy, pairs, walls], device=self.device)
-        return energy.numpy(), pairs.numpy(), walls.numpy()
+        user = self.order.to_user
+        return user(energy.numpy()), user(pairs.numpy()), user(walls.numpy())
 
     def floor_contacts(self) -> int:
         """Number of particles touching the floor now (one scalar copied from the device)."""

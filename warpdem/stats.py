@@ -76,7 +76,7 @@ class IntervalSample:
     """Statistics of one output interval [t - interval, t]; per-particle arrays have shape (N,).
 
     ``pair_collisions[a, b]`` counts the particle-particle contacts begun in the interval whose
-    record-owning particle (the lower index) is of species a and whose partner is of species b;
+    record-owning particle (the one whose contact row holds the pair) is of species a and whose partner is of species b;
     ``pair_collisions_by_type`` folds it into unordered species pairs. A contact "begins" when
     its overlap turns positive with no history; a contact that opens (S <= 0) and closes again
     counts again (chatter counts every closing).
@@ -160,7 +160,7 @@ class Statistics:
         s.pair_collisions = wp.zeros(n * self.species_count, dtype=wp.int32, device=dev)
         s.wall_collisions = wp.zeros(n, dtype=wp.int32, device=dev)
         self.record = s
-        self._species = sim.model.species.numpy()
+        self._species = sim.species  # the user's order: samples map the per-particle arrays to it
         self._last_time = sim.time
         self.cumulative_dissipated = 0.0
         self.cumulative_shear = 0.0
@@ -199,14 +199,15 @@ class Statistics:
         s = self.record
         S = self.species_count
         sp = self._species
-        pair_rows = s.pair_collisions.numpy().reshape(-1, S)
+        user = self.sim.order.to_user
+        pair_rows = user(s.pair_collisions.numpy().reshape(-1, S))
         pair = np.zeros((S, S), dtype=np.int64)
         np.add.at(pair, sp, pair_rows)
-        wall = np.bincount(sp, weights=s.wall_collisions.numpy(), minlength=S).astype(np.int64)
-        diss = s.work_diss.numpy().copy()
-        shear = s.work_shear.numpy().copy()
-        slide = s.work_slide.numpy().copy()
-        roll = s.work_roll.numpy().copy()
+        wall = np.bincount(sp, weights=user(s.wall_collisions.numpy()), minlength=S).astype(np.int64)
+        diss = user(s.work_diss.numpy())
+        shear = user(s.work_shear.numpy())
+        slide = user(s.work_slide.numpy())
+        roll = user(s.work_roll.numpy())
         _, open_pairs, open_walls = self.sim.open_contacts()
         sample = IntervalSample(
             time=self.sim.time,
@@ -232,6 +233,13 @@ class Statistics:
         self._zero_interval()
         self._last_time = self.sim.time
         return sample
+
+    def per_particle_arrays(self):
+        """(arrays, blocks) that move with the particles when they are reordered in memory: the (N,)
+        accumulators, and the pair collisions as (array, species count) blocks."""
+        s = self.record
+        arrays = [getattr(s, f) for f in INTERVAL_FIELDS if f != "pair_collisions"]
+        return arrays, [(s.pair_collisions, self.species_count)]
 
     def _zero_interval(self):
         for field in INTERVAL_FIELDS:
