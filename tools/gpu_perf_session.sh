@@ -26,21 +26,23 @@ if [ "${RUN_TESTS:-1}" = 1 ]; then
     ${TESTS:-$(tr "\n" " " < tools/device_tests.txt)} -k cuda 2>&1 | tail -25 \
     | tee "$R/pytest_cuda.txt"
 fi
-profile() {  # tree label cases
+profile() {  # tree label cases (none: skipped)
+  [ -z "$3" ] && return
   (cd "$1" && PYTHONPATH=$1${ORIG_PYTHONPATH:+:$ORIG_PYTHONPATH} timeout $(left) python3 "$ROOT/tools/profile_step.py" \
      --cases $3 ${PROFILE_ARGS:---steps 200} --json "$R/profile_$2.json" 2>&1 | grep -v "^Module" \
      | tee "$R/profile_$2.txt")
 }
-bench() {  # tree label cases variants
+bench() {  # tree label cases variants (no cases: skipped)
+  [ -z "$3" ] && return
   (cd "$1" && PYTHONPATH=$1${ORIG_PYTHONPATH:+:$ORIG_PYTHONPATH} timeout $(left) python3 -m warpdem.bench --device cuda:0 \
-     --cases $3 --variants ${4:-graph} --warmup $WARMUP --steps $STEPS --json "$R/bench_$2.json" 2>&1 \
+     --cases $3 --variants ${4:-graph} --settle ${SETTLE:-2e-3} --warmup $WARMUP --steps $STEPS --json "$R/bench_$2.json" 2>&1 \
      | grep -v "^Module" | tee "$R/bench_$2.txt")
 }
-profile "$ROOT" new "${PROFILE_CASES:-mono binary mixed}"
-[ -n "$BASE" ] && profile "$BASE" base "mono binary"
+profile "$ROOT" new "${PROFILE_CASES-mono binary mixed}"
+[ -n "$BASE" ] && profile "$BASE" base "${BASE_PROFILE_CASES-mono binary}"
 bench "$ROOT" new "$CASES" graph
 # what the spatial sort gains (the mixed beds are scrambled; the lattice cases start in cell order)
-bench "$ROOT" new_unsorted "${UNSORTED_CASES:-mixed binary_mixed}" unsorted
-bench "$ROOT" new_stats "${STATS_CASES:-binary}" stats
+bench "$ROOT" new_unsorted "${UNSORTED_CASES-mixed binary_mixed}" unsorted
+bench "$ROOT" new_stats "${STATS_CASES-binary}" stats
 [ -n "$BASE" ] && bench "$BASE" base "$BASE_CASES" graph
 tar czf "$OUT/perf.tar.gz" -C "$OUT" perf && rm -rf "$R"
