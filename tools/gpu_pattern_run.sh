@@ -5,7 +5,8 @@
 #   LIMIT=480 bash tools/gpu_pattern_run.sh configs/studies/mono_stripes_g3_f60.yaml /tmp/runs/stripes
 # A second call with the same RUN_DIR resumes from the last checkpoint (warpdem run --resume).
 # The run is stopped with SIGINT at LIMIT seconds (warpdem keeps the last checkpoint; the frames
-# after it are redone on resume).
+# after it are redone on resume). RUN_ARGS go to `warpdem run`, e.g.
+# RUN_ARGS="--set output.checkpoint_every_cycles=2" (a run cut short then loses at most 2 cycles).
 set -uo pipefail
 export PYTHONPATH=$PWD${PYTHONPATH:+:$PYTHONPATH} PYTHONUNBUFFERED=1
 OUT=${OUT:-/tmp/out}; mkdir -p "$OUT"
@@ -13,7 +14,7 @@ cfg=$1; run=$2; name=$(basename "$run"); R=$OUT/$name; mkdir -p "$R"
 if [ -f "$run/checkpoint.npz" ]; then
   timeout -s INT ${LIMIT:-480} python3 -m warpdem run --resume "$run" --device cuda:0 2>&1 | grep -v "^Module" > "$R/run_stdout.txt"
 else
-  timeout -s INT ${LIMIT:-480} python3 -m warpdem run "$cfg" --out "$run" --device cuda:0 2>&1 | grep -v "^Module" > "$R/run_stdout.txt"
+  timeout -s INT ${LIMIT:-480} python3 -m warpdem run "$cfg" --out "$run" --device cuda:0 ${RUN_ARGS:-} 2>&1 | grep -v "^Module" > "$R/run_stdout.txt"
 fi
 tail -5 "$R/run_stdout.txt"
 cp "$run/log.txt" "$run/config.yaml" "$R/" 2>/dev/null
