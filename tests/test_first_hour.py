@@ -511,3 +511,14 @@ def test_report_of_a_statistics_run_plots_the_energy_budget_with_sliding(tmp_pat
     assert np.all(slide >= 0) and np.all(slide <= diss * (1 + 1e-9) + 1e-30)  # sliding is a part of W_diss
     assert main(["report", str(out), "--pixels", "64"]) == 0
     assert "energy.png" in (out / "report" / "report.md").read_text()
+
+
+def test_python_dash_m_warpdem_is_the_command_line(tmp_path):
+    """``python -m warpdem`` runs the same CLI as the console script (a checkout on PYTHONPATH has no
+    script on PATH): `check` of the quickstart config succeeds and prints its derived quantities."""
+    import subprocess
+
+    out = subprocess.run([sys.executable, "-m", "warpdem", "check", str(QUICK)], capture_output=True, text=True,
+                         cwd=tmp_path, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "particles" in out.stdout
