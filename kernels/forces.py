@@ -17,7 +17,19 @@ from .contact_laws import (
 )
 from .drive import Drive, container_acceleration
 from .errors import WALL_PENETRATION, ErrorFlags, raise_error
-from .contacts import ContactTable, contact_slot, reset_contact
+from .contacts import (
+    ContactTable,
+    contact_slot,
+    for_table,
+    read_normal_force,
+    read_overlap,
+    read_rolling_torque,
+    read_tangential_force,
+    reset_contact,
+    table_kernel,
+    write_history,
+    write_rolling_torque,
+)
 from .neighbors import halted
 from .state import Box, ParticleModel, ParticleState, Walls, minimum_image
 from .stats import ContactStats, book_pair, book_wall, contact_work, rolling_work, sliding_work
@@ -41,9 +53,9 @@ def rolling_update(
     [N m], this step's Eq. 16 work [J]).
     """
     dtheta = rolling_increment(w_rel, n, dt)
-    m_prev = rotate_into_plane(table.rolling_torque[slot], n)
+    m_prev = rotate_into_plane(read_rolling_torque(table, slot), n)
     mr = rolling_spring(m_prev, dtheta, rolling_stiffness(p, k_load, r_eff), fn, p.rolling_resistance, r_eff)
-    table.rolling_torque[slot] = mr
+    write_rolling_torque(table, slot, mr)
     return mr, rolling_work(m_prev, mr, dtheta)
 
 
@@ -70,19 +82,16 @@ def contact_update(
     step's dissipated, shear, sliding and rolling work [J] (kernels/stats.py).
     """
     vn = wp.dot(vc, n)
-    fn_old = table.normal_force[slot]
-    S_old = table.overlap[slot]
+    fn_old = read_normal_force(table, slot)
+    S_old = read_overlap(table, slot)
     fn = normal_force(p, S, S_old, fn_old, vn, k_load, m_eff)
     vt = vc - vn * n
     dst = vt * dt
-    ft_prev = rotate_into_plane(table.tangential_force[slot], n)
+    ft_prev = rotate_into_plane(read_tangential_force(table, slot), n)
     ft, sliding = coulomb_tangential(
         ft_prev, dst, p.tangential_ratio * k_load, fn, p.mu_static, p.mu_dynamic, table.sliding[slot]
     )
-    table.normal_force[slot] = fn
-    table.overlap[slot] = S
-    table.tangential_force[slot] = ft
-    table.sliding[slot] = sliding
+    write_history(table, slot, fn, S, ft, sliding)
     # Work increment along n: the law's own dS, except in the step where the contact starts
     # (no history, S_old = 0): then the contact points also closed the rest of the gap, and
     # the integrator moved them by vn dt along n, so that is the increment the force works on.
@@ -111,16 +120,19 @@ def contact_release(
     zero = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
     vn = wp.dot(vc, n)
     dst = (vc - vn * n) * dt
-    ft_prev = rotate_into_plane(table.tangential_force[slot], n)
-    diss, shear = contact_work(table.normal_force[slot], wp.float64(0.0), S - table.overlap[slot], ft_prev, zero, dst)
+    ft_prev = rotate_into_plane(read_tangential_force(table, slot), n)
+    diss, shear = contact_work(read_normal_force(table, slot), wp.float64(0.0), S - read_overlap(table, slot), ft_prev,
+                               zero, dst)
     slide = sliding_work(ft_prev, zero, dst, k_tangential)
     roll = wp.float64(0.0)
     if table.rolling != 0:
-        roll = rolling_work(rotate_into_plane(table.rolling_torque[slot], n), zero, rolling_increment(w_rel, n, dt))
+        roll = rolling_work(rotate_into_plane(read_rolling_torque(table, slot), n), zero,
+                            rolling_increment(w_rel, n, dt))
     reset_contact(table, slot)
     return diss, shear, slide, roll
 
 
+@table_kernel("wall_contacts")
 @wp.kernel
 def body_and_wall_forces(
     model: ParticleModel,
@@ -167,7 +179,7 @@ def body_and_wall_forces(
         S = r - wp.dot(x - walls.point[wall], n)
         vc = v + wp.cross(w, -r * n) - walls.velocity[wall]
         if S <= wp.float64(0.0):
-            if wall_contacts.overlap[slot] != wp.float64(0.0):
+            if read_overlap(wall_contacts, slot) != wp.float64(0.0):
                 diss, shear, slide, roll = contact_release(
                     wall_contacts, slot, S, n, vc, w, params.tangential_ratio * model.wall_stiffness[i],
                     history_dt,
@@ -177,7 +189,7 @@ def body_and_wall_forces(
             continue
         if S > penetration_limit * r:
             raise_error(errors, WALL_PENETRATION, i, step, S / r)
-        began = wall_contacts.overlap[slot] == wp.float64(0.0)
+        began = read_overlap(wall_contacts, slot) == wp.float64(0.0)
         F, ft, mr, diss, shear, slide, roll = contact_update(
             wall_contacts, slot, S, n, vc, w, model.wall_stiffness[i], m, r, params, history_dt
         )
@@ -191,6 +203,7 @@ def body_and_wall_forces(
     state.torque[i] = tq
 
 
+@table_kernel("contacts")
 @wp.kernel
 def pair_forces(
     model: ParticleModel,
@@ -222,7 +235,7 @@ def pair_forces(
         dist = wp.length(dx)
         S = ri + rj - dist
         if S <= wp.float64(0.0):
-            if contacts.overlap[slot] != wp.float64(0.0):
+            if read_overlap(contacts, slot) != wp.float64(0.0):
                 n_open = dx / dist
                 wj_open = state.angular_velocity[j]
                 vc_open = (vi + wp.cross(wi, -ri * n_open)) - (state.velocity[j] + wp.cross(wj_open, rj * n_open))
@@ -241,7 +254,7 @@ def pair_forces(
         m_eff = mi * mj / (mi + mj)
         wj = state.angular_velocity[j]
         vc = (vi + wp.cross(wi, -ri * n)) - (state.velocity[j] + wp.cross(wj, rj * n))
-        began = contacts.overlap[slot] == wp.float64(0.0)
+        began = read_overlap(contacts, slot) == wp.float64(0.0)
         F, ft, mr, diss, shear, slide, roll = contact_update(
             contacts, slot, S, n, vc, wi - wj, k_load, m_eff, ri * rj / (ri + rj), params, dt
         )
@@ -268,8 +281,8 @@ def compute(*, model, state, walls, box, pair_table, wall_table, pair_params, wa
     ``penetration_limit`` in radii; ``halt``: the neighbour list's overflow flags (nothing runs while set).
     """
     n = state.position.shape[0]
-    wp.launch(body_and_wall_forces, n, device=device, inputs=[
+    wp.launch(for_table(body_and_wall_forces, wall_table), n, device=device, inputs=[
         model, state, walls, wall_table, wall_params, drive, gravity, damping_rate, dt, history_dt, clock,
         penetration_limit, errors, stats, halt])
-    wp.launch(pair_forces, n, device=device,
+    wp.launch(for_table(pair_forces, pair_table), n, device=device,
               inputs=[model, state, box, pair_table, pair_params, history_dt, stats, halt])

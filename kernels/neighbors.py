@@ -29,7 +29,7 @@ its higher index; the next rebuild then looks for a pair's history in both rows
 
 import warp as wp
 
-from .contacts import ContactTable, contact_slot, copy_contact, copy_contact_reversed, reset_contact
+from .contacts import ContactTable, contact_slot, copy_contact, copy_contact_reversed, reset_contact, table_kernel
 from .state import Box
 
 
@@ -229,6 +229,7 @@ def image_needed(shift: int, periodic: wp.int32, p: wp.float32, radius: wp.float
     return needed
 
 
+@table_kernel("old", "fresh")
 @wp.kernel
 def build_neighbor_list(
     grid: CellGrid,
@@ -292,6 +293,7 @@ def build_neighbor_list(
     fresh.count[i] = found
 
 
+@table_kernel("src", "dst")
 @wp.kernel
 def copy_contact_rows(
     src: ContactTable, dst: ContactTable, rebuild: wp.array(dtype=wp.int32), rebuilds: wp.array(dtype=wp.int64),

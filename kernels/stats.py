@@ -25,7 +25,15 @@ the host at each sample.
 import warp as wp
 
 from .contact_laws import InteractionParams, stored_energy
-from .contacts import ContactTable, contact_slot
+from .contacts import (
+    ContactTable,
+    contact_slot,
+    read_normal_force,
+    read_overlap,
+    read_rolling_torque,
+    read_tangential_force,
+    table_kernel,
+)
 from .state import ParticleModel
 
 
@@ -111,6 +119,7 @@ def book_wall(
     stats.owner_shear[i] = stats.owner_shear[i] + shear
 
 
+@table_kernel("contacts", "wall_contacts")
 @wp.kernel
 def open_contact_energy(
     model: ParticleModel,
@@ -131,36 +140,37 @@ def open_contact_energy(
     n_pairs = wp.int32(0)
     for k in range(contacts.count[i]):
         slot = contact_slot(contacts, i, k)
-        S = contacts.overlap[slot]
+        S = read_overlap(contacts, slot)
         if S > wp.float64(0.0):
             j = contacts.partner[slot]
             kj = model.stiffness[j]
             rj = model.radius[j]
             mr = zero
             if contacts.rolling != 0:
-                mr = contacts.rolling_torque[slot]
-            e += stored_energy(pp, S, contacts.normal_force[slot], contacts.tangential_force[slot], mr,
+                mr = read_rolling_torque(contacts, slot)
+            e += stored_energy(pp, S, read_normal_force(contacts, slot), read_tangential_force(contacts, slot), mr,
                                ki * kj / (ki + kj), ri * rj / (ri + rj))
             n_pairs += 1
     n_walls = wp.int32(0)
     for w in range(wall_contacts.capacity):
         slot = contact_slot(wall_contacts, i, w)
-        S = wall_contacts.overlap[slot]
+        S = read_overlap(wall_contacts, slot)
         if S > wp.float64(0.0):
             mr = zero
             if wall_contacts.rolling != 0:
-                mr = wall_contacts.rolling_torque[slot]
-            e += stored_energy(pw, S, wall_contacts.normal_force[slot], wall_contacts.tangential_force[slot], mr,
-                               model.wall_stiffness[i], ri)
+                mr = read_rolling_torque(wall_contacts, slot)
+            e += stored_energy(pw, S, read_normal_force(wall_contacts, slot),
+                               read_tangential_force(wall_contacts, slot), mr, model.wall_stiffness[i], ri)
             n_walls += 1
     energy[i] = e
     open_pairs[i] = n_pairs
     open_walls[i] = n_walls
 
 
+@table_kernel("wall_contacts")
 @wp.kernel
 def count_wall_contacts(wall_contacts: ContactTable, wall: wp.int32, count: wp.array(dtype=wp.int32)):
     """count[0] += number of particles touching wall ``wall`` (zero count[0] first)."""
     i = wp.tid()
-    if wall_contacts.overlap[contact_slot(wall_contacts, i, wall)] > wp.float64(0.0):
+    if read_overlap(wall_contacts, contact_slot(wall_contacts, i, wall)) > wp.float64(0.0):
         wp.atomic_add(count, 0, 1)

@@ -11,12 +11,17 @@ import warpdem
 from util import D, config
 
 
+def _precision(precision):
+    return {} if precision is None else {"precision": {"history": precision}}
+
+
 def wall_impacts(speeds, *, e=0.9, phases=25, seed=0, dt_fraction=None, model="hysteretic", friction=(0.0, 0.0),
-                 tangential=None, device="cpu", statistics=False):
+                 tangential=None, device="cpu", statistics=False, precision=None):
     """Spheres of diameter D fired at the floor. Returns (v_in, v_out, sim), velocities (M, 3).
 
     ``friction`` is (mu_s, mu_d); ``tangential`` (M,) adds a velocity along x. The run ends after every sphere has
-    left the floor; with ``statistics`` the simulation books the contact work (``sim.statistics``).
+    left the floor; with ``statistics`` the simulation books the contact work (``sim.statistics``);
+    ``precision``: storage of the contact history ("float32" / "float64"; None: the default).
     """
     rng = np.random.default_rng(seed)
     speeds = np.repeat(np.asarray(speeds, float), phases)
@@ -25,7 +30,7 @@ def wall_impacts(speeds, *, e=0.9, phases=25, seed=0, dt_fraction=None, model="h
     edge = (side + 1) * 3 * D
     pw = {"restitution": e, "static_friction": friction[0], "dynamic_friction": friction[1], "model": model}
     time = {} if dt_fraction is None else {"dt_fraction": dt_fraction}
-    cfg = config((edge, edge, 4 * D), pw=pw, time=time, lid=False)
+    cfg = config((edge, edge, 4 * D), pw=pw, time=time, lid=False, **_precision(precision))
     probe = warpdem.Simulation.from_particles(cfg, positions=[[edge / 2, edge / 2, D]], diameters=[D], device=device)
     dt = probe.dt
     xy = 3 * D * (1 + np.array([(a, b) for a in range(side) for b in range(side)][:m], float))
@@ -49,8 +54,10 @@ def wall_impacts(speeds, *, e=0.9, phases=25, seed=0, dt_fraction=None, model="h
 
 
 def pair_impacts(speeds, *, ratio=1.0, e=0.9, phases=25, seed=0, dt_fraction=None, model="hysteretic", device="cpu",
-                 statistics=False, species=(0, 0)):
-    """Head-on pairs along x (diameters D and D/ratio, species ``species``). Returns (v_in, v_out, masses, sim)."""
+                 statistics=False, species=(0, 0), precision=None):
+    """Head-on pairs along x (diameters D and D/ratio, species ``species``). Returns (v_in, v_out, masses, sim).
+
+    ``precision``: storage of the contact history ("float32" / "float64"; None: the default)."""
     rng = np.random.default_rng(seed)
     speeds = np.repeat(np.asarray(speeds, float), phases)
     m = len(speeds)
@@ -58,7 +65,7 @@ def pair_impacts(speeds, *, ratio=1.0, e=0.9, phases=25, seed=0, dt_fraction=Non
     edge_y = (m + 1) * 2 * D
     pp = {"restitution": e, "static_friction": 0.0, "dynamic_friction": 0.0, "model": model}
     time = {} if dt_fraction is None else {"dt_fraction": dt_fraction}
-    cfg = config((8 * D, edge_y, 4 * D), pp=pp, time=time)
+    cfg = config((8 * D, edge_y, 4 * D), pp=pp, time=time, **_precision(precision))
     probe = warpdem.Simulation.from_particles(cfg, positions=[[4 * D, D, 2 * D], [6 * D, D, 2 * D]],
                                               diameters=[D, d2], device=device)
     dt = probe.dt

@@ -22,8 +22,10 @@ wp.config.log_level = wp.LOG_WARNING
 from warpdem.bench import D1, build  # noqa: E402
 
 
-def run(steps: int, device: str, edge: float, settle: float, sort_interval=None) -> dict:
-    extra = {} if sort_interval is None else {"sort_interval": sort_interval}  # older trees lack the option
+def run(steps: int, device: str, edge: float, settle: float, sort_interval=None, precision=None) -> dict:
+    extra = {} if sort_interval is None else {"sort_interval": sort_interval}  # older trees lack the options
+    if precision is not None:
+        extra["precision"] = precision
     sim = build("mono", edge, device, use_graph=False, **extra)
     sim.settle(settle, damping_rate=3000.0)
     sim.step(steps)
@@ -40,11 +42,13 @@ def main(argv=None):
     parser.add_argument("--settle", type=float, default=5.0e-4)
     parser.add_argument("--sort-interval", type=int, default=None,
                         help="steps between spatial reorderings (trees that have it; default: the tree's default)")
+    parser.add_argument("--precision", choices=("float32", "float64"), default=None,
+                        help="storage of the contact history (trees that have it; default: the tree's default)")
     group = parser.add_mutually_exclusive_group(required=True)
     group.add_argument("--save")
     group.add_argument("--compare")
     args = parser.parse_args(argv)
-    out = run(args.steps, args.device, args.edge, args.settle, args.sort_interval)
+    out = run(args.steps, args.device, args.edge, args.settle, args.sort_interval, args.precision)
     if args.save:
         np.savez(args.save, **out)
         print(f"saved {args.save}: {len(out['position'])} particles, {out['rebuilds']} rebuilds")

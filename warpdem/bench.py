@@ -179,21 +179,23 @@ def _mixed_particles(case: str, edge: float, seed: int = 1):
 
 
 def build(case: str, edge: float, device, gamma=4.0, frequency=40.0, use_graph=True, statistics=False,
-          sort_interval=None):
+          sort_interval=None, precision=None):
     """The case's Simulation on a box of lateral ``edge`` [m] (``sort_interval``: steps between spatial
-    reorderings, None = the default)."""
+    reorderings, None = the default; ``precision``: storage of the contact history, "float32" or
+    "float64", None = the default)."""
     vibration = {"gamma": gamma, "frequency": frequency}
     neighbors = {} if sort_interval is None else {"sort_interval": int(sort_interval)}
+    extra = {} if precision is None else {"precision": {"history": precision}}
     if case in MIXED:
         positions, diameters, species, width = _mixed_particles(case, edge)
         config = {"container": {"size": [width, width, 0.12], "periodic": [True, True]}, "vibration": vibration,
-                  "neighbors": neighbors}
+                  "neighbors": neighbors, **extra}
         return Simulation.from_particles(config, positions=positions, diameters=diameters, species=species,
                                          device=device, use_graph=use_graph, statistics=statistics)
     if case == "dense":
         positions, width = _dense_particles(edge)
         config = {"container": {"size": [width, width, 0.12], "periodic": [True, True]}, "vibration": vibration,
-                  "neighbors": neighbors}
+                  "neighbors": neighbors, **extra}
         return Simulation.from_particles(config, positions=positions, diameters=np.full(len(positions), D1),
                                          device=device, use_graph=use_graph, statistics=statistics,
                                          overlap_tolerance=1e-6)
@@ -202,6 +204,7 @@ def build(case: str, edge: float, device, gamma=4.0, frequency=40.0, use_graph=T
         "vibration": vibration,
         "particles": {"layers": LAYERS[case], "delta": 0.002, "jitter": 0.0005, "seed": 1},
         "neighbors": neighbors,
+        **extra,
     }
     return Simulation(config, device=device, use_graph=use_graph, statistics=statistics)
 

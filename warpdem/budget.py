@@ -25,18 +25,20 @@ from .neighbors import INITIAL_CAPACITY, estimate_capacity
 CPU_PARTICLE_STEPS_PER_S = 3.0e6
 
 
-def state_bytes(n: int, capacity: int, pair_rolling: bool = False, wall_rolling: bool = False) -> int:
+def state_bytes(n: int, capacity: int, pair_rolling: bool = False, wall_rolling: bool = False,
+                precision: str = "float64") -> int:
     """Device bytes of n particles' state and contact tables (pair capacity ``capacity``), without the cell list.
 
-    ``pair_rolling`` / ``wall_rolling``: the tables hold rolling-moment history too.
+    ``pair_rolling`` / ``wall_rolling``: the tables hold rolling-moment history too; ``precision``:
+    the storage of the history ("float64" or "float32", config ``precision.history``).
     """
     state = 24 * 5  # position, velocity, angular velocity, force, torque (vec3d)
     model = 8 * 6 + 4  # radius, mass, inverse mass and inertia, two stiffnesses (float64), species (int32)
     neighbor_list = 24 + 12  # reference positions (vec3d), binned points (vec3 float32)
     order = 4  # the user's index of each device index (int32)
     per_particle = state + model + neighbor_list + order
-    return (n * per_particle + 2 * table_bytes(n, capacity, pair_rolling)
-            + table_bytes(n, len(WALL_NAMES), wall_rolling))
+    return (n * per_particle + 2 * table_bytes(n, capacity, pair_rolling, precision)
+            + table_bytes(n, len(WALL_NAMES), wall_rolling, precision))
 
 
 @dataclass(frozen=True)
@@ -96,7 +98,7 @@ def estimate(config) -> Estimate:
     capacity = config.neighbors.capacity or estimate_capacity(np.asarray(sizes), skin)
     check_table_size(n, capacity)
     memory = state_bytes(n, capacity, config.particle_particle.has_rolling_resistance,
-                         config.particle_wall.has_rolling_resistance)
+                         config.particle_wall.has_rolling_resistance, config.precision.history)
     return Estimate(n, sizes, counts, t_c, dt, skin, capacity, memory, run_steps(config, dt),
                     config.neighbors.capacity or INITIAL_CAPACITY)
 

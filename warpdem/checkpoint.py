@@ -4,15 +4,22 @@ Contents: particle state and the forces of the current step (velocity Verlet nee
 device order with the order itself (``particle_ids``: the user's index at each device index),
 the pair contact table (partners, F_n, S, F_t, sliding) with the neighbour list's reference
 positions and rebuild bookkeeping, the wall contact table, the device clock, statistics
-accumulators, plus metadata: step, time, dt, config physics hash, warpdem and warp versions.
-Everything float64 stays float64, so on CPU a resumed run is bitwise identical to an
-uninterrupted one. The file is written to ``<path>.tmp`` and renamed over ``path``, so a
+accumulators, plus metadata: step, time, dt, config physics hash, the storage precision of the
+contact history (``history_precision``), warpdem and warp versions. Every array is saved in the
+dtype it has on the device (the history in float32 or float64), so on CPU a resumed run is
+bitwise identical to an uninterrupted one. A checkpoint resumes only into a simulation whose
+history has the same storage precision: a different one is refused with a CheckpointError (the
+precision is part of the physics hash; checkpoints without the key were written in float64),
+unless the caller asks for ``convert_precision``, which casts the history on loading (logged at
+INFO; e.g. to start float32 runs from one settled float64 state). The file is written to ``<path>.tmp`` and renamed over ``path``, so a
 checkpoint on disk is always complete.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import logging
 import os
 import zipfile
 import zlib
@@ -22,7 +29,7 @@ import numpy as np
 import warp as wp
 
 from ._version import __version__
-from .config import physics_hash
+from .config import PrecisionConfig, physics_hash
 from .contacts import LAYOUT as CONTACT_LAYOUT
 from .contacts import convert_layout
 from .errors import WarpdemError
@@ -39,6 +46,9 @@ CHECKPOINT_FORMAT = 4
 #: Arrays newer than some checkpoints of the same format: absent ones start at zero (a statistics
 #: accumulator; the neighbour list's rehome flag, off in every run before spatial reordering).
 ADDED_LATER = ("stats_work_slide", "nl_rehome")
+
+
+log = logging.getLogger(__name__)
 
 
 class CheckpointError(WarpdemError):
@@ -64,7 +74,8 @@ def save_checkpoint(sim, path, *, extra: dict | None = None) -> Path:
     meta = {
         "format": CHECKPOINT_FORMAT, "contact_layout": CONTACT_LAYOUT, "pair_capacity": sim.contacts.capacity,
         "step": sim.steps, "time": sim.time, "dt": sim.dt, "n": sim.n,
-        "physics_hash": physics_hash(sim.config), "warpdem": __version__, "warp": wp.__version__,
+        "physics_hash": physics_hash(sim.config), "history_precision": sim.contacts.precision,
+        "warpdem": __version__, "warp": wp.__version__,
         "statistics": None if sim.statistics is None else sim.statistics.state_dict(),
         "extra": extra or {},
     }
@@ -98,13 +109,33 @@ def read_meta(path) -> dict:
     return meta
 
 
-def load_checkpoint(sim, path) -> dict:
-    """Restore a checkpoint into a Simulation built from the same physics config; returns its metadata."""
+def history_precision(meta: dict) -> str:
+    """The storage precision of a checkpoint's contact history (float64 before it was recorded)."""
+    return meta.get("history_precision", "float64")
+
+
+def load_checkpoint(sim, path, *, convert_precision: bool = False) -> dict:
+    """Restore a checkpoint into a Simulation built from the same physics config; returns its metadata.
+
+    ``convert_precision``: a checkpoint whose contact history has another storage precision than
+    the simulation's is cast to it (float64 to float32 rounds once) instead of refused; the rest of
+    the physics config must still match.
+    """
     meta = read_meta(path)
-    if meta["physics_hash"] != physics_hash(sim.config):
+    stored, wanted = history_precision(meta), sim.contacts.precision
+    config = sim.config
+    if stored != wanted:
+        if not convert_precision:
+            raise CheckpointError(
+                f"checkpoint {path} stores the contact history in {stored}, this simulation in {wanted} "
+                f"(precision.history); resume it with precision.history: {stored} (--set precision.history={stored})"
+            )
+        config = dataclasses.replace(config, precision=PrecisionConfig(history=stored))
+        log.info("checkpoint %s: contact history converted from %s to %s storage", path, stored, wanted)
+    if meta["physics_hash"] != physics_hash(config):
         raise CheckpointError(
             f"checkpoint {path} was written with a different physics config (hash {meta['physics_hash'][:12]}, "
-            f"this config {physics_hash(sim.config)[:12]}); resuming would mix two models. Change only output, "
+            f"this config {physics_hash(config)[:12]}); resuming would mix two models. Change only output, "
             f"device, name, statistics or the run length when resuming"
         )
     if meta["n"] != sim.n:
@@ -134,6 +165,7 @@ def load_checkpoint(sim, path) -> dict:
                 if name.startswith(("pair_", "wall_")) and name not in ("pair_count", "wall_count"):
                     table = sim.contacts.pairs if name.startswith("pair_") else sim.contacts.walls
                     values = convert_layout(values, table.rows, table.capacity, layout)
+                # (a converted history is cast here: float64 to float32 rounds to nearest, the reverse is exact)
                 arr.assign(wp.array(values, dtype=arr.dtype, device=sim.device))
     except _DAMAGED as exc:
         raise CheckpointError(f"cannot read checkpoint {path} (damaged or truncated: {type(exc).__name__}); "

@@ -14,6 +14,7 @@ the closest valid key suggested. SI units everywhere. Sections and keys::
     neighbors:    skin [m] (null = 0.2 x smallest diameter), capacity (null = automatic),
                   sort_interval [steps] (spatial reordering, 0 = off)
     guard:        check_interval [steps], speed_limit [m/s], penetration_limit [radii]
+    precision:    history (storage of the contact history: float32 or float64)
 """
 
 from __future__ import annotations
@@ -79,6 +80,15 @@ class GuardConfig:
     penetration_limit: float = 0.25  # wall overlap, in radii
 
 
+#: Default storage precision of the contact history (docs/model.md, "Precision", has the measurements).
+DEFAULT_HISTORY_PRECISION = "float64"
+
+
+@dataclass(frozen=True)
+class PrecisionConfig:
+    history: str = DEFAULT_HISTORY_PRECISION  # storage of F_n, S_prev, F_t, M_r: "float32" or "float64"
+
+
 @dataclass(frozen=True)
 class SimulationConfig:
     box: Box = field(default_factory=Box)
@@ -91,6 +101,7 @@ class SimulationConfig:
     time: TimeConfig = field(default_factory=TimeConfig)
     neighbors: NeighborConfig = field(default_factory=NeighborConfig)
     guard: GuardConfig = field(default_factory=GuardConfig)
+    precision: PrecisionConfig = field(default_factory=PrecisionConfig)
     output: OutputConfig = field(default_factory=OutputConfig)
     particles: Mapping | None = None  # validated particles section (warpdem.layers)
     name: str = "run"
@@ -127,6 +138,7 @@ class SimulationConfig:
             time=_dataclass(TimeConfig, mapping.get("time"), TimeConfig(), "time"),
             neighbors=_dataclass(NeighborConfig, mapping.get("neighbors"), NeighborConfig(), "neighbors"),
             guard=_dataclass(GuardConfig, mapping.get("guard"), GuardConfig(), "guard"),
+            precision=_dataclass(PrecisionConfig, mapping.get("precision"), PrecisionConfig(), "precision"),
             output=_dataclass(OutputConfig, mapping.get("output"), OutputConfig(), "output"),
             particles=validate_particles_section(mapping.get("particles")),
             name=_name(mapping.get("name", "run")),
@@ -139,8 +151,8 @@ class SimulationConfig:
 
 
 _TOP_KEYS = {
-    "container", "vibration", "gravity", "materials", "interactions", "time", "neighbors", "guard", "output",
-    "particles", "name", "device", "seed", "statistics",
+    "container", "vibration", "gravity", "materials", "interactions", "time", "neighbors", "guard", "precision",
+    "output", "particles", "name", "device", "seed", "statistics",
 }
 #: Run names: a folder name under runs/, never a path.
 _NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9._-]{0,127}$")
@@ -280,6 +292,7 @@ def resolved_mapping(config: SimulationConfig) -> dict:
         "time": plain(config.time),
         "neighbors": plain(config.neighbors),
         "guard": plain(config.guard),
+        "precision": plain(config.precision),
         "output": plain(config.output),
         "particles": _plain_particles(config.particles),
     }
@@ -306,6 +319,9 @@ def physics_hash(config: SimulationConfig) -> str:
     # the memory order of the particles changes only the order of floating-point sums
     mapping["neighbors"] = {k: v for k, v in mapping["neighbors"].items() if k != "sort_interval"}
     mapping["time"] = {k: v for k, v in mapping["time"].items() if k not in ("duration", "cycles")}
+    # float64 history is what every version stored before the key existed: leaving it out keeps their hashes
+    if mapping["precision"] == {"history": "float64"}:
+        del mapping["precision"]
     return hashlib.sha256(json.dumps(mapping, sort_keys=True, default=str).encode()).hexdigest()
 
 

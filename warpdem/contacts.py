@@ -5,6 +5,10 @@ The neighbour list only indexes the pair table (which partners a row lists); the
 descriptor, :data:`CONTACT_FIELDS`, drives allocation, byte counts, checkpoint arrays and host
 views; the device-side layout (the slot address) is ``warpdem.kernels.contacts.contact_slot``.
 Changing the layout or the precision of the history touches these two files only.
+
+The storage precision of the history fields (F_n, S, F_t, M_r) is a property of each table:
+"float64" or "float32" (config ``precision.history``; the kernels compute in float64 either way,
+``warpdem.kernels.contacts``). Partners, counts and sliding flags are int32 in both.
 """
 
 from __future__ import annotations
@@ -14,33 +18,62 @@ from dataclasses import dataclass
 import numpy as np
 import warp as wp
 
-from .kernels.contacts import ContactTable, gather_rows
+from .kernels.contacts import STORAGE, TABLE_STRUCTS, for_table, gather_rows
 from .kernels.ids import WALL_NAMES
+
+
+#: Storage precisions of the history (config ``precision.history``).
+PRECISIONS = tuple(TABLE_STRUCTS)
 
 
 @dataclass(frozen=True)
 class ContactField:
-    """One per-slot array of a contact table: name, Warp dtype, bytes per slot, rolling-only."""
+    """One per-slot array of a contact table: name, kind, rolling-only.
+
+    ``kind``: "index" (int32 in every table), or "scalar" / "vector": history, stored in the
+    table's precision (``STORAGE``: float64 / vec3d or float32 / vec3f).
+    """
 
     name: str
-    dtype: object
-    nbytes: int
+    kind: str
     rolling_only: bool = False
+
+    @property
+    def history(self) -> bool:
+        return self.kind != "index"
+
+    def dtype(self, precision: str):
+        """The Warp dtype of this field in a table of ``precision``."""
+        if not self.history:
+            return wp.int32
+        scalar, vector = STORAGE[_checked(precision)]
+        return scalar if self.kind == "scalar" else vector
+
+    def nbytes(self, precision: str) -> int:
+        """Bytes per slot in a table of ``precision``."""
+        return wp.types.type_size_in_bytes(self.dtype(precision))
 
 
 CONTACT_FIELDS = (
-    ContactField("partner", wp.int32, 4),
-    ContactField("normal_force", wp.float64, 8),
-    ContactField("overlap", wp.float64, 8),
-    ContactField("tangential_force", wp.vec3d, 24),
-    ContactField("sliding", wp.int32, 4),
-    ContactField("rolling_torque", wp.vec3d, 24, rolling_only=True),
+    ContactField("partner", "index"),
+    ContactField("normal_force", "scalar"),
+    ContactField("overlap", "scalar"),
+    ContactField("tangential_force", "vector"),
+    ContactField("sliding", "index"),
+    ContactField("rolling_torque", "vector", rolling_only=True),
 )
 
 
-def allocate_table(rows: int, capacity: int, device, rolling: bool = False) -> ContactTable:
-    """A zeroed table of ``capacity`` slots for each of ``rows`` rows (``rolling``: moment history too)."""
-    table = ContactTable()
+def _checked(precision: str) -> str:
+    if precision not in STORAGE:
+        raise ValueError(f"history precision {precision!r}: one of {', '.join(PRECISIONS)}")
+    return precision
+
+
+def allocate_table(rows: int, capacity: int, device, rolling: bool = False, precision: str = "float64"):
+    """A zeroed table of ``capacity`` slots for each of ``rows`` rows (``rolling``: moment history too),
+    its history stored in ``precision`` ("float64" or "float32")."""
+    table = TABLE_STRUCTS[_checked(precision)]()
     table.capacity = int(capacity)
     table.rows = int(rows)
     table.rolling = 1 if rolling else 0
@@ -48,22 +81,27 @@ def allocate_table(rows: int, capacity: int, device, rolling: bool = False) -> C
     slots = max(rows * capacity, 1)
     for f in CONTACT_FIELDS:
         size = slots if (rolling or not f.rolling_only) else 1
-        setattr(table, f.name, wp.zeros(size, dtype=f.dtype, device=device))
+        setattr(table, f.name, wp.zeros(size, dtype=f.dtype(precision), device=device))
     return table
 
 
-def table_bytes(rows: int, capacity: int, rolling: bool = False) -> int:
-    """Device bytes of one table (row counts and every per-slot field)."""
-    per_slot = sum(f.nbytes for f in CONTACT_FIELDS if rolling or not f.rolling_only)
+def table_precision(table) -> str:
+    """The storage precision of a table's history: "float64" or "float32"."""
+    return "float32" if table.normal_force.dtype == wp.float32 else "float64"
+
+
+def table_bytes(rows: int, capacity: int, rolling: bool = False, precision: str = "float64") -> int:
+    """Device bytes of one table (row counts and every per-slot field) with its history in ``precision``."""
+    per_slot = sum(f.nbytes(precision) for f in CONTACT_FIELDS if rolling or not f.rolling_only)
     return rows * 4 + rows * capacity * per_slot
 
 
-def held_fields(table: ContactTable) -> list[str]:
+def held_fields(table) -> list[str]:
     """Names of the arrays the table holds: ``count`` and every per-slot field it allocates."""
     return ["count", *(f.name for f in CONTACT_FIELDS if table.rolling or not f.rolling_only)]
 
 
-def table_arrays(table: ContactTable, prefix: str) -> dict:
+def table_arrays(table, prefix: str) -> dict:
     """name -> device array of every array the table holds (checkpoint names ``<prefix>_<field>``)."""
     return {f"{prefix}_{name}": getattr(table, name) for name in held_fields(table)}
 
@@ -91,13 +129,15 @@ def convert_layout(values: np.ndarray, rows: int, capacity: int, source: str, ta
     return out
 
 
-def host_view(table: ContactTable) -> dict[str, np.ndarray]:
-    """Numpy copies of a table, per row and slot: ``count`` (N,), every field (N, capacity[, 3])."""
+def host_view(table) -> dict[str, np.ndarray]:
+    """Numpy copies of a table, per row and slot: ``count`` (N,), every field (N, capacity[, 3]);
+    the history as float64 whatever its storage precision (a float32 value converts exactly)."""
     index = slot_index(table.rows, table.capacity)
     view = {"count": table.count.numpy().copy()}
     for f in CONTACT_FIELDS:
         if table.rolling or not f.rolling_only:
-            view[f.name] = getattr(table, f.name).numpy()[index]
+            values = getattr(table, f.name).numpy()[index]
+            view[f.name] = values.astype(np.float64) if f.history else values
     return view
 
 
@@ -106,14 +146,20 @@ class Contacts:
 
     Args:
         n: particles; capacity: pair slots per particle (partners j > i);
-        pair_rolling / wall_rolling: hold rolling-moment history (rolling resistance on).
+        pair_rolling / wall_rolling: hold rolling-moment history (rolling resistance on);
+        precision: storage of the history in all three tables, "float64" or "float32".
     """
 
-    def __init__(self, n: int, capacity: int, device, *, pair_rolling: bool = False, wall_rolling: bool = False):
+    def __init__(self, n: int, capacity: int, device, *, pair_rolling: bool = False, wall_rolling: bool = False,
+                 precision: str = "float64"):
         self.n, self.capacity, self.device = int(n), int(capacity), device
-        self.pairs = allocate_table(n, capacity, device, pair_rolling)
-        self.scratch = allocate_table(n, capacity, device, pair_rolling)  # the rebuild writes here first
-        self.walls = allocate_table(n, len(WALL_NAMES), device, wall_rolling)
+        self.precision = _checked(precision)
+        self.pairs = self._table(capacity, pair_rolling)
+        self.scratch = self._table(capacity, pair_rolling)  # the rebuild writes here first
+        self.walls = self._table(len(WALL_NAMES), wall_rolling)
+
+    def _table(self, capacity: int, rolling: bool):
+        return allocate_table(self.n, capacity, self.device, rolling, self.precision)
 
     def resize(self, capacity: int, *, keep: bool = True):
         """Give the pair tables ``capacity`` slots per row, keeping every listed pair and its history.
@@ -128,7 +174,7 @@ class Contacts:
         if capacity < longest:
             raise ValueError(f"a contact row holds {longest} pairs, more than the {capacity} slots asked for")
         rolling = bool(self.pairs.rolling)
-        old, fresh = self.pairs, allocate_table(self.n, capacity, self.device, rolling)
+        old, fresh = self.pairs, self._table(capacity, rolling)
         slots = self.n * min(old.capacity, capacity) if keep else 0
         if keep:
             wp.copy(fresh.count, old.count)
@@ -136,7 +182,7 @@ class Contacts:
             if slots and (rolling or not f.rolling_only):
                 wp.copy(getattr(fresh, f.name), getattr(old, f.name), count=slots)
         self.pairs = fresh
-        self.scratch = allocate_table(self.n, capacity, self.device, rolling)
+        self.scratch = self._table(capacity, rolling)
         self.capacity = capacity
 
     def permute(self, perm: wp.array, inverse: wp.array):
@@ -144,11 +190,10 @@ class Contacts:
         one): rows move with their particle, partners are renumbered, every buffer is kept (captured
         graphs stay valid). A pair may then sit in the row of its higher index until the next rebuild."""
         for table, scratch, pair_rows in ((self.pairs, self.scratch, 1),
-                                          (self.walls, allocate_table(self.n, len(WALL_NAMES), self.device,
-                                                                      bool(self.walls.rolling)), 0)):
+                                          (self.walls, self._table(len(WALL_NAMES), bool(self.walls.rolling)), 0)):
             for name in held_fields(scratch):  # unused slots come out zero: the device state stays reproducible
                 getattr(scratch, name).zero_()
-            wp.launch(gather_rows, self.n, inputs=[table, perm, inverse, pair_rows, scratch], device=self.device)
+            wp.launch(for_table(gather_rows, table), self.n, inputs=[table, perm, inverse, pair_rows, scratch], device=self.device)
             for name in held_fields(table):
                 wp.copy(getattr(table, name), getattr(scratch, name))
 
@@ -158,8 +203,8 @@ class Contacts:
 
     def nbytes(self) -> int:
         """Device bytes of the three tables."""
-        return (2 * table_bytes(self.n, self.capacity, bool(self.pairs.rolling))
-                + table_bytes(self.n, len(WALL_NAMES), bool(self.walls.rolling)))
+        return (2 * table_bytes(self.n, self.capacity, bool(self.pairs.rolling), self.precision)
+                + table_bytes(self.n, len(WALL_NAMES), bool(self.walls.rolling), self.precision))
 
     def pair_view(self) -> dict[str, np.ndarray]:
         return host_view(self.pairs)

@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from .budget import preflight, run_steps
-from .checkpoint import CheckpointError, load_checkpoint, read_meta, save_checkpoint
+from .checkpoint import CheckpointError, history_precision, load_checkpoint, read_meta, save_checkpoint
 from .config import SimulationConfig, physics_hash, resolved_mapping
 from .errors import ConfigError
 from .h5md import PHASE, TrajectoryWriter, atomic_write_text
@@ -271,10 +271,17 @@ class Run:
             mapping = parse_yaml(text, str(run_dir / "config.yaml"))
             if not isinstance(mapping, dict):
                 raise ConfigError(f"{run_dir / 'config.yaml'} is damaged: not a mapping of sections")
+            meta = read_meta(ckpt)
+            if "precision" not in mapping:  # a folder from before the key: its history was stored as recorded
+                mapping["precision"] = {"history": history_precision(meta)}
             for assignment in overrides:
                 apply_override(mapping, assignment)
             config = SimulationConfig.from_mapping(mapping)
-            meta = read_meta(ckpt)
+            if config.precision.history != history_precision(meta):
+                raise CheckpointError(
+                    f"refusing to resume {run_dir}: its checkpoint stores the contact history in "
+                    f"{history_precision(meta)}, the config asks for {config.precision.history} (precision.history "
+                    f"is part of the physics and cannot change at a resume)")
             if meta["physics_hash"] != physics_hash(config):
                 raise CheckpointError(
                     f"refusing to resume {run_dir}: the physics config differs from the checkpoint's "

@@ -27,6 +27,7 @@ import warp as wp
 from .errors import ContactCapacityError
 from .kernels import neighbors as kn
 from .limits import MAX_TABLE_SLOTS
+from .kernels.contacts import for_table
 from .kernels.neighbors import CellGrid
 from .kernels.state import Box as BoxStruct
 
@@ -205,7 +206,7 @@ class NeighborList:
         wp.launch(kn.clear_buckets, self.buckets, inputs=[self.grid], device=self.device)
         wp.launch(kn.bucket_ranges, self.n, inputs=[self.grid, self.n], device=self.device)
         wp.launch(
-            kn.build_neighbor_list,
+            for_table(kn.build_neighbor_list, self.contacts.pairs),
             self.n,
             inputs=[
                 self.grid, self.points, self.radius, self.max_radius, self.skin, self.box,
@@ -213,7 +214,7 @@ class NeighborList:
             ],
             device=self.device,
         )
-        wp.launch(kn.copy_contact_rows, self.n,
+        wp.launch(for_table(kn.copy_contact_rows, self.contacts.pairs), self.n,
                   inputs=[self.contacts.scratch, self.contacts.pairs, self.rebuild_flag, self.rebuilds, self.rehome,
                           self.halt],
                   device=self.device)

@@ -133,6 +133,9 @@ KEYS: tuple[Key, ...] = (
     Key("guard.speed_limit", "float", "m/s", 0.0, 1.0e6, open_minimum=True, doc="speed above which the run stops"),
     Key("guard.penetration_limit", "float", "radii", 0.0, 1.0, open_minimum=True,
         doc="wall overlap above which the run stops"),
+    Key("precision.history", "choice", choices=("float32", "float64"),
+        doc="storage of the contact history (F_n, S_prev, F_t, M_r) in both contact tables; the kernels compute "
+        "in float64 either way, positions and velocities stay float64 (docs/model.md, Precision)"),
     Key("output.snapshots_per_cycle", "int", "frames", 0, 10_000, doc="frames at phases j/P of a cycle (0 = none)"),
     Key("output.snapshot_every_cycles", "int", "cycles", 1, INT32_MAX, doc="phase frames every n-th cycle"),
     Key("output.landing_snapshots", "bool", doc="a frame at each landing (docs/output.md)"),

@@ -32,6 +32,7 @@ from .errors import ParticleInputError, SimulationError
 from .kernels import errors as kerr
 from .kernels import stats as kstats
 from .kernels.contact_laws import InteractionParams
+from .kernels.contacts import for_table
 from .kernels.drive import Drive
 from .kernels.errors import ErrorFlags
 from .kernels.state import Box as BoxStruct
@@ -229,7 +230,8 @@ class Simulation:
         self._errors = errors
 
         self.contacts = Contacts(n, capacity, dev, pair_rolling=cfg.particle_particle.has_rolling_resistance,
-                                 wall_rolling=cfg.particle_wall.has_rolling_resistance)
+                                 wall_rolling=cfg.particle_wall.has_rolling_resistance,
+                                 precision=cfg.precision.history)
         self.neighbors = NeighborList(model.radius, box, skin=self.skin, contacts=self.contacts, device=dev)
         if cfg.neighbors.bucket_capacity is not None:
             log.warning("neighbors.bucket_capacity has no effect: the cell list is sorted and has no per-cell "
@@ -509,7 +511,7 @@ class Simulation:
                                   wp.zeros(self.n, dtype=wp.int32, device=self.device),
                                   wp.zeros(self.n, dtype=wp.int32, device=self.device))
         energy, pairs, walls = self._open_buffers
-        wp.launch(kstats.open_contact_energy, self.n,
+        wp.launch(for_table(kstats.open_contact_energy, self.contacts.pairs), self.n,
                   inputs=[self.model, self.contacts.pairs, self.contacts.walls, self._pp, self._pw,
                           energy, pairs, walls], device=self.device)
         user = self.order.to_user
@@ -520,7 +522,7 @@ class Simulation:
         if self._floor_count is None:
             self._floor_count = wp.zeros(1, dtype=wp.int32, device=self.device)
         self._floor_count.zero_()
-        wp.launch(kstats.count_wall_contacts, self.n, device=self.device,
+        wp.launch(for_table(kstats.count_wall_contacts, self.contacts.walls), self.n, device=self.device,
                   inputs=[self.contacts.walls, int(Wall.FLOOR), self._floor_count])
         return int(self._floor_count.numpy()[0])
 
@@ -532,7 +534,7 @@ class Simulation:
         """Device memory held by the particle state, contact tables and cell list [bytes]."""
         cfg = self.config
         return state_bytes(self.n, self.neighbors.capacity, cfg.particle_particle.has_rolling_resistance,
-                           cfg.particle_wall.has_rolling_resistance) + self.neighbors.grid_bytes()
+                           cfg.particle_wall.has_rolling_resistance, cfg.precision.history) + self.neighbors.grid_bytes()
 
     def __repr__(self):
         return (f"Simulation(n={self.n}, device={self.device}, dt={self.dt:.3g} s, steps={self._step}, "
