@@ -44,5 +44,6 @@ bench "$ROOT" new "$CASES" graph
 # what the spatial sort gains (the mixed beds are scrambled; the lattice cases start in cell order)
 bench "$ROOT" new_unsorted "${UNSORTED_CASES-mixed binary_mixed}" unsorted
 bench "$ROOT" new_stats "${STATS_CASES-binary}" stats
+bench "$ROOT" new_fp32 "${FP32_CASES-binary binary_mixed}" fp32  # float32 contact-history storage
 [ -n "$BASE" ] && bench "$BASE" base "$BASE_CASES" graph
 tar czf "$OUT/perf.tar.gz" -C "$OUT" perf && rm -rf "$R"

@@ -215,6 +215,7 @@ VARIANTS = {
     "nograph": "kernel launches one by one",
     "stats": "graph with collision/energy statistics on",
     "unsorted": "graph, particles never reordered (sort_interval 0: the mixed cases stay scrambled)",
+    "fp32": "graph, contact history stored as float32 (precision.history)",
 }
 
 
@@ -248,7 +249,7 @@ def measure(case, edge, device, warmup, steps, variant="graph", settle=2.0e-3, c
     t0 = time.perf_counter()
     before = _device_bytes(device)
     sim = build(case, edge, device, use_graph=variant != "nograph", statistics=variant == "stats",
-                sort_interval=0 if variant == "unsorted" else None)
+                sort_interval=0 if variant == "unsorted" else None, precision="float32" if variant == "fp32" else None)
     built = time.perf_counter() - t0
     if settle > 0:
         sim.settle(settle, damping_rate=3000.0)
