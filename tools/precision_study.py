@@ -1,6 +1,6 @@
 """What float32 storage would do: round one group of state to float32 (and back) after every step.
 
-    python tools/precision_study.py [--part settled vibrated collision] [--cycles 4] [--jobs 2]
+    python tools/precision_study.py [--part settled vibrated collision] [--cycles 4] [--jobs 2] [--variants ...]
 
 All on the CPU; about 10 minutes with the default 2 processes (the vibrated part is most of it).
 The engine stays float64; after every ``sim.step(1)`` the chosen arrays are rounded to float32
@@ -14,7 +14,13 @@ over (the arithmetic inside the step stays float64). Variants:
 - ``positions``, ``velocities`` (and spins): the particle state;
 - ``F_n``, ``S_prev``, ``F_t``: one contact-history field (``normal_force``, ``overlap``,
   ``tangential_force``) of both the pair and the wall table (``sim.contacts.pairs`` / ``.walls``);
-- ``history``: all three together.
+- ``history``: all three together;
+- ``float32 storage``: not an emulation, the engine itself with ``precision.history: float32``
+  (history, rolling moment included, stored as float32 in both tables), started from the same
+  float64 checkpoint (``load_checkpoint(..., convert_precision=True)`` rounds it once);
+  ``float32 storage + 1e-12 m``: the same with particle 0 moved (the float32 engine's own spread).
+
+``--variants`` runs a subset (``float64``, the reference, always runs first).
 
 Parts:
 
@@ -31,7 +37,13 @@ Parts:
    centre-of-mass height difference to float64 in each cycle, the energy-budget residual
    (KE + PE + W_diss - KE_0 - PE_0 - W_in, over W_in; docs/statistics.md) at the end of each
    cycle, W_diss / W_in and the largest position difference at the end.
-3. ``collision``: head-on pairs and floor impacts at 0.01, 0.1, 1 m/s x 10 random onset
+3. ``quickstart``: the quickstart layer (``configs/quickstart.yaml``: 567 spheres of 0.16 mm in 7
+   lattice layers, periodic, Gamma 2.5 at 200 Hz after a one-cycle ramp, 73,400 steps a cycle,
+   statistics on; it takes off and lands once a cycle), ``--cycles`` cycles from the lattice start
+   per variant, stepped 100 steps at a time: the take-off phase of each flight (as in part 2, from
+   the floor force sampled every 100 steps), the largest centre-of-mass height difference to
+   float64 in each cycle, and the energy residual / W_in at the end of each cycle.
+4. ``collision``: head-on pairs and floor impacts at 0.01, 0.1, 1 m/s x 10 random onset
    phases, e = 0.9 and 0.5, frictionless, gravity off: the largest change of the restitution
    against the float64 run of the same impacts (S_prev enters the unloading branch); and
    oblique frictional floor impacts (v_t = 0.5 v_n): the change of the rebound slip velocity.
@@ -39,6 +51,7 @@ Parts:
 
 import argparse
 import time
+from pathlib import Path
 
 import numpy as np
 import warp as wp
@@ -64,6 +77,8 @@ HISTORY = {"F_n": ("normal_force",), "S_prev": ("overlap",), "F_t": ("tangential
 PERTURBED = "float64 + 1e-12 m"  # particle 0 moved along x
 PERTURBED_B = "float64 + 1e-12 m b"  # the last particle moved along y
 PERTURBATION = 1e-12  # m
+FLOAT32 = "float32 storage"  # the engine with precision.history: float32
+FLOAT32_PERTURBED = "float32 storage + 1e-12 m"  # and particle 0 moved along x
 
 
 @wp.kernel
@@ -96,20 +111,37 @@ def rounded_arrays(sim, variant):
 
 
 def perturb(sim, particle=0, axis=0):
-    """Move one particle by PERTURBATION along ``axis``."""
+    """Move one particle (the user's index; -1: the last) by PERTURBATION along ``axis``."""
     x = sim.particle_state.position.numpy()
-    x[particle, axis] += PERTURBATION
+    device_index = int(np.flatnonzero(sim.order.user_ids == particle % sim.n)[0])  # spatial reordering
+    x[device_index, axis] += PERTURBATION
     sim.particle_state.position.assign(wp.array(x, dtype=wp.vec3d, device=sim.device))
 
 
+def with_precision(cfg, variant):
+    """The config of a variant: FLOAT32 stores the contact history in float32, the others in float64."""
+    return dict(cfg, precision={"history": "float32" if variant.startswith(FLOAT32) else "float64"})
+
+
 def start(cfg, path, variant, statistics=False):
-    sim = warpdem.Simulation(cfg, device="cpu", statistics=statistics)
-    load_checkpoint(sim, path)
-    if variant == PERTURBED:
+    sim = warpdem.Simulation(with_precision(cfg, variant), device="cpu", statistics=statistics)
+    load_checkpoint(sim, path, convert_precision=True)  # the float64 checkpoint; FLOAT32 rounds its history once
+    if variant in (PERTURBED, FLOAT32_PERTURBED):
         perturb(sim)
     elif variant == PERTURBED_B:
-        perturb(sim, sim.n - 1, 1)
+        perturb(sim, -1, 1)
     return sim
+
+
+#: The variants to run (``--variants``); None: all of each part.
+SELECTED = None
+
+
+def chosen(variants):
+    """The part's variants that were asked for, float64 (the reference) first."""
+    if SELECTED is None:
+        return variants
+    return tuple(v for v in variants if v == "float64" or v in SELECTED)
 
 
 def run_variants(fn, variants, jobs, *args):
@@ -133,7 +165,8 @@ def energy(sim):
 
 
 # ------------------------------------------------------------------------------------ settled layer
-SETTLED_VARIANTS = ("float64", PERTURBED, PERTURBED_B, "positions", "velocities", "F_n", "S_prev", "F_t", "history")
+SETTLED_VARIANTS = ("float64", PERTURBED, PERTURBED_B, "positions", "velocities", "F_n", "S_prev", "F_t", "history",
+                    FLOAT32)
 
 
 def settled_run(variant, path, steps=10_000):
@@ -147,26 +180,28 @@ def settled_run(variant, path, steps=10_000):
         if k % 250 == 0:
             worst = max(worst, energy(sim) - e0)
     return {"floor": float(np.mean(floor) / weight), "gain": worst / reservoir,
-            "final": (energy(sim) - e0) / reservoir, "x": sim.particle_state.position.numpy().copy()}
+            "final": (energy(sim) - e0) / reservoir, "x": sim.state()["position_unwrapped"]}
 
 
 def settled_part(jobs):
     path = "/tmp/precision_settled.npz"
-    settled = warpdem.Simulation(CFG, device="cpu")
+    settled = warpdem.Simulation(with_precision(CFG, "float64"), device="cpu")
     settled.settle(0.003, damping_rate=3000.0)
     save_checkpoint(settled, path)
     print("settled layer: 48 spheres, 1e4 undamped steps per variant")
     print(f"{'variant':20s} {'floor/weight':>13s} {'max dE/E_stored':>16s} {'final dE/E_stored':>18s} "
           f"{'max |dx|/D vs float64':>22s}")
-    results = run_variants(settled_run, SETTLED_VARIANTS, jobs, path)
+    variants = chosen(SETTLED_VARIANTS)
+    results = run_variants(settled_run, variants, jobs, path)
     ref = results[0]["x"]
-    for variant, r in zip(SETTLED_VARIANTS, results):
+    for variant, r in zip(variants, results):
         dx = float(np.abs(r["x"] - ref).max() / D)
         print(f"{variant:20s} {r['floor']:13.7f} {r['gain']:16.3e} {r['final']:18.3e} {dx:22.3e}", flush=True)
 
 
 # ---------------------------------------------------------------------------------- vibrated layer
-VIBRATED_VARIANTS = ("float64", PERTURBED, PERTURBED_B, "velocities", "F_n", "S_prev", "F_t", "history")
+VIBRATED_VARIANTS = ("float64", PERTURBED, PERTURBED_B, "velocities", "F_n", "S_prev", "F_t", "history", FLOAT32,
+                     FLOAT32_PERTURBED)
 SAMPLE_EVERY = 20  # steps between samples of the floor force and the centre of mass
 EARLY = 3  # flights compared one by one (before chaos has separated the runs)
 
@@ -215,43 +250,102 @@ def vibrated_run(variant, path, cycles, cfg=VIB_CFG):
             "takeoff": takeoff_phases(t, floor, weight, period, sim.config.vibration.phase),
             "residual": residuals[-1], "residuals": residuals,
             "diss": budget["cumulative_dissipated_work"] / budget["cumulative_input_work"],
-            "x": sim.particle_state.position.numpy().copy()}
+            "x": sim.state()["position_unwrapped"]}
 
 
 def vibrated_part(cycles, jobs):
     path = "/tmp/precision_vibrated.npz"
-    settled = warpdem.Simulation(VIB_CFG, device="cpu", statistics=True)
+    settled = warpdem.Simulation(with_precision(VIB_CFG, "float64"), device="cpu", statistics=True)
     settled.settle(0.01, damping_rate=3000.0)
     save_checkpoint(settled, path)
     period = settled.config.vibration.period
     print(f"vibrated layer: {settled.n} spheres, E = 1e6 Pa, Gamma 3.5, 50 Hz, dt = {settled.dt:.3g} s, "
           f"{cycles:g} cycles ({int(round(cycles * period / settled.dt))} steps) per variant")
     t0 = time.perf_counter()
-    results = run_variants(vibrated_run, VIBRATED_VARIANTS, jobs, path, cycles)
+    variants = chosen(VIBRATED_VARIANTS)
+    results = run_variants(vibrated_run, variants, jobs, path, cycles)
     print(f"({time.perf_counter() - t0:.0f} s for {len(results)} runs in {jobs} processes)")
     ref = results[0]
     ref_phases = np.array([p for _, p in ref["takeoff"]])
     cycle = np.floor(ref["t"] / period - 1e-9).astype(int)
     ncyc = int(cycle.max()) + 1
     print("take-off phase [deg] of each flight; max |difference| to float64 over the first EARLY flights")
-    for variant, r in zip(VIBRATED_VARIANTS, results):
+    for variant, r in zip(variants, results):
         phases = np.array([p for _, p in r["takeoff"]])
         k = min(EARLY, len(phases), len(ref_phases))
         dphase = np.max(np.abs(phases[:k] - ref_phases[:k])) if k else float("nan")
         print(f"  {variant:20s} [{' '.join(f'{p:.3f}' for p in phases)}]  {dphase:.2e}")
     print("max |z_com - z_com,float64| / D in each cycle")
-    for variant, r in zip(VIBRATED_VARIANTS, results):
+    for variant, r in zip(variants, results):
         dz = np.abs(r["zc"] - ref["zc"]) / D
         print(f"  {variant:20s} " + " ".join(f"{dz[cycle == c].max():9.1e}" for c in range(ncyc)))
     print("energy residual / W_in at the end of each cycle; W_diss / W_in and max |x - x_float64| / D at the end")
-    for variant, r in zip(VIBRATED_VARIANTS, results):
+    for variant, r in zip(variants, results):
         dx = float(np.abs(r["x"] - ref["x"]).max() / D)
         print(f"  {variant:20s} " + " ".join(f"{v:10.3e}" for v in r["residuals"]) + f"   {r['diss']:.4f}  {dx:.2e}",
               flush=True)
 
 
+# --------------------------------------------------------------------------------- quickstart layer
+QUICKSTART = Path(__file__).resolve().parents[1] / "configs" / "quickstart.yaml"
+LAYER_VARIANTS = ("float64", PERTURBED, PERTURBED_B, FLOAT32, FLOAT32_PERTURBED)
+LAYER_CHUNK = 100  # steps between samples
+
+
+def layer_run(variant, cycles):
+    from warpdem.config import load_mapping
+
+    sim = warpdem.Simulation(with_precision(load_mapping(QUICKSTART), variant), device="cpu", statistics=True)
+    if variant in (PERTURBED, FLOAT32_PERTURBED):
+        perturb(sim)
+    elif variant == PERTURBED_B:
+        perturb(sim, -1, 1)
+    period = sim.config.vibration.period
+    per_cycle = int(round(period / sim.dt))
+    chunks = int(round(cycles * per_cycle / LAYER_CHUNK))
+    weight = float(sim.masses.sum() * 9.81)
+    t, zc, floor, residuals, diss = [], [], [], [], []
+    for k in range(1, chunks + 1):
+        sim.step(LAYER_CHUNK)
+        t.append(sim.time)
+        zc.append(float(sim.state()["position_unwrapped"][:, 2].mean()))
+        floor.append(-sim.wall_forces()["floor"][2])
+        if (k * LAYER_CHUNK) // per_cycle > ((k - 1) * LAYER_CHUNK) // per_cycle or k == chunks:
+            sim.statistics.sample()
+            budget = sim.statistics.energy_budget()
+            residuals.append(budget["energy_residual"] / budget["cumulative_input_work"])
+            diss.append(budget["cumulative_dissipated_work"] / budget["cumulative_input_work"])
+    t, zc, floor = np.array(t), np.array(zc), np.array(floor)
+    return {"t": t, "zc": zc, "period": period, "residuals": residuals, "diss": diss[-1],
+            "takeoff": takeoff_phases(t, floor, weight, period, sim.config.vibration.phase)}
+
+
+def layer_part(cycles, jobs):
+    variants = chosen(LAYER_VARIANTS)
+    print(f"quickstart layer: {QUICKSTART.name}, {cycles:g} cycles per variant, statistics on")
+    t0 = time.perf_counter()
+    results = run_variants(layer_run, variants, jobs, cycles)
+    print(f"({time.perf_counter() - t0:.0f} s for {len(results)} runs in {jobs} processes)")
+    ref = results[0]
+    cycle = np.floor(ref["t"] / ref["period"] - 1e-9).astype(int)
+    ref_phases = np.array([p for _, p in ref["takeoff"]])
+    print("take-off phase [deg] of each flight; max |difference| to float64 over the flights")
+    for variant, r in zip(variants, results):
+        phases = np.array([p for _, p in r["takeoff"]])
+        k = min(len(phases), len(ref_phases))
+        dphase = np.max(np.abs(phases[:k] - ref_phases[:k])) if k else float("nan")
+        print(f"  {variant:26s} [{' '.join(f'{p:.4f}' for p in phases)}]  {dphase:.2e}")
+    print("max |z_com - z_com,float64| / D in each cycle")
+    for variant, r in zip(variants, results):
+        dz = np.abs(r["zc"] - ref["zc"]) / D
+        print(f"  {variant:26s} " + " ".join(f"{dz[cycle == c].max():9.1e}" for c in range(int(cycle.max()) + 1)))
+    print("energy residual / W_in at the end of each cycle; W_diss / W_in at the end")
+    for variant, r in zip(variants, results):
+        print(f"  {variant:26s} " + " ".join(f"{v:10.3e}" for v in r["residuals"]) + f"   {r['diss']:.6f}", flush=True)
+
+
 # ------------------------------------------------------------------------------ isolated collisions
-COLLISION_VARIANTS = ("float64", PERTURBED, "F_n", "S_prev", "F_t", "history")
+COLLISION_VARIANTS = ("float64", PERTURBED, "F_n", "S_prev", "F_t", "history", FLOAT32)
 SPEEDS = (0.01, 0.1, 1.0)
 
 
@@ -261,8 +355,9 @@ def collision_sims(e, variant, phases=10, seed=0):
     speeds = np.repeat(np.asarray(SPEEDS, float), phases)
     m = len(speeds)
     law = {"restitution": e, "static_friction": 0.0, "dynamic_friction": 0.0}
-    pair_cfg = {"container": {"size": [8 * D, (m + 1) * 2 * D, 4 * D], "periodic": [False, False], "lid": True},
-                "gravity": 0.0, "interactions": {"particle_particle": law, "particle_wall": law}}
+    pair_cfg = with_precision({"container": {"size": [8 * D, (m + 1) * 2 * D, 4 * D], "periodic": [False, False],
+                                             "lid": True},
+                               "gravity": 0.0, "interactions": {"particle_particle": law, "particle_wall": law}}, variant)
     probe = warpdem.Simulation.from_particles(pair_cfg, positions=[[4 * D, D, 2 * D]], diameters=[D], device="cpu")
     dt = probe.dt
     y = 2 * D * (1 + np.arange(m))
@@ -275,8 +370,8 @@ def collision_sims(e, variant, phases=10, seed=0):
                                              device="cpu")
     side = int(np.ceil(np.sqrt(m)))
     edge = (side + 1) * 3 * D
-    wall_cfg = {"container": {"size": [edge, edge, 4 * D], "periodic": [False, False], "lid": False},
-                "gravity": 0.0, "interactions": {"particle_particle": law, "particle_wall": law}}
+    wall_cfg = with_precision({"container": {"size": [edge, edge, 4 * D], "periodic": [False, False], "lid": False},
+                               "gravity": 0.0, "interactions": {"particle_particle": law, "particle_wall": law}}, variant)
     xy = 3 * D * (1 + np.array([(a, b) for a in range(side) for b in range(side)][:m], float))
     z = 0.5 * D + (1.0 + rng.random(m)) * speeds * dt
     vw = np.zeros((m, 3))
@@ -297,11 +392,12 @@ def collision_sims(e, variant, phases=10, seed=0):
             advance(sim, variant)
         table = sim.contacts.pairs if sim is pair else sim.contacts.walls
         assert not (table.overlap.numpy() > 0).any(), "a contact is still closed"
-    vp, vw_out = pair.particle_state.velocity.numpy(), wall.particle_state.velocity.numpy()
+    # in the user's order (the device order is spatially sorted)
+    vp, vw_out = pair.state()["velocity"], wall.state()["velocity"]
     e_pair = -(vp[:m, 0] - vp[m:, 0]) / (vel[:m, 0] - vel[m:, 0])
     e_wall = -vw_out[:, 2] / vw[:, 2]
     # rebound contact-point slip velocity v_x - r w_y, over the incoming tangential speed
-    v_ob, w_ob = oblique.particle_state.velocity.numpy(), oblique.particle_state.angular_velocity.numpy()
+    v_ob, w_ob = oblique.state()["velocity"], oblique.state()["angular_velocity"]
     slip = (v_ob[:, 0] - 0.5 * D * w_ob[:, 1]) / vo[:, 0]
     return e_pair, e_wall, slip
 
@@ -314,7 +410,7 @@ def collision_part():
     from warpdem.materials import hysteretic_restitution
     for e in (0.9, 0.5):
         ref = None
-        for variant in COLLISION_VARIANTS:
+        for variant in chosen(COLLISION_VARIANTS):
             ep, ew, slip = collision_sims(e, variant)
             ref = (ep, ew, slip) if ref is None else ref
             dp = float(np.max(np.abs(ep / ref[0] - 1)))
@@ -326,17 +422,22 @@ def collision_part():
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--part", nargs="+", choices=("settled", "vibrated", "collision"),
+    parser.add_argument("--part", nargs="+", choices=("settled", "vibrated", "quickstart", "collision"),
                         default=["settled", "vibrated", "collision"])
-    parser.add_argument("--cycles", type=float, default=4.0, help="drive cycles of the vibrated layer")
+    parser.add_argument("--cycles", type=float, default=4.0, help="drive cycles of the vibrated and quickstart layers")
     parser.add_argument("--jobs", type=int, default=2, help="variants run in this many processes")
+    parser.add_argument("--variants", nargs="+", default=None,
+                        help=f"variants to run besides float64 (e.g. '{PERTURBED}' '{FLOAT32}'); default: all")
     args = parser.parse_args()
+    SELECTED = args.variants
     for part in args.part:
         t0 = time.perf_counter()
         if part == "settled":
             settled_part(args.jobs)
         elif part == "vibrated":
             vibrated_part(args.cycles, args.jobs)
+        elif part == "quickstart":
+            layer_part(args.cycles, args.jobs)
         else:
             collision_part()
         print(f"({part}: {time.perf_counter() - t0:.0f} s)\n", flush=True)
