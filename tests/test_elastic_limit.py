@@ -10,9 +10,12 @@ from util import D, config
 
 
 def _per_collision_error(dt_fraction):
-    v_in, v_out, _ = wall_impacts([0.01, 0.1, 1.0], e=1.0, dt_fraction=dt_fraction)
+    # float64 history: the integrator's convergence in dt is measured; float32 rounding adds a floor (a
+    # halved step gave 1.29e-4 -> 4.30e-5, a factor 3.0 instead of the > 3 asserted)
+    v_in, v_out, _ = wall_impacts([0.01, 0.1, 1.0], e=1.0, dt_fraction=dt_fraction, precision="float64")
     wall = np.abs(np.sum(v_out**2, axis=1) / np.sum(v_in**2, axis=1) - 1)
-    vp_in, vp_out, m, _ = pair_impacts([0.01, 0.1, 1.0], e=1.0, ratio=2.0, dt_fraction=dt_fraction)
+    vp_in, vp_out, m, _ = pair_impacts([0.01, 0.1, 1.0], e=1.0, ratio=2.0, dt_fraction=dt_fraction,
+                                       precision="float64")
     ke = lambda v: np.sum(m[:, None] * v**2, axis=1)  # noqa: E731
     k = len(m) // 2
     pair = np.abs((ke(vp_out)[:k] + ke(vp_out)[k:]) / (ke(vp_in)[:k] + ke(vp_in)[k:]) - 1)

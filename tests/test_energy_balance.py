@@ -27,7 +27,10 @@ def test_vibration_work_balances_mechanical_energy(device):
     cfg = {"container": {"size": [edge, edge, 12 * D], "periodic": [True, True], "lid": True},
            "vibration": {"gamma": 3.0, "frequency": 400.0},
            "interactions": {"particle_particle": elastic, "particle_wall": elastic},
-           "particles": {"layers": [{"diameter": D, "count": 3}], "delta": 0.002, "jitter": 0.0008, "seed": 2}}
+           "particles": {"layers": [{"diameter": D, "count": 3}], "delta": 0.002, "jitter": 0.0008, "seed": 2},
+           # float64 history: W_diss is checked to equal the integrator's error to 1e-9 of the input work
+           # (with S_prev in float32 its rounding in each dS is booked too: 1.1e-8)
+           "precision": {"history": "float64"}}
     sim = warpdem.Simulation(cfg, device=device, statistics=True)
     vib = sim.config.vibration
     m = sim.masses

@@ -205,3 +205,38 @@ def test_precision_is_physics():
     a = warpdem.SimulationConfig.from_mapping({"precision": {"history": "float64"}})
     b = warpdem.SimulationConfig.from_mapping({"precision": {"history": "float32"}})
     assert physics_hash(a) != physics_hash(b)
+
+
+def test_a_run_folder_from_before_the_key_resumes_with_float64_history(tmp_path, capsys):
+    """A folder written before ``precision.history`` existed has no key in its config.yaml and none in its
+    checkpoint; it stored float64 and resumes so, although the default is now float32."""
+    import json
+
+    import yaml
+
+    from warpdem.cli import main
+    from util import quick_mapping, write_config
+
+    mapping = quick_mapping(2, cycles=0.2, checkpoint_every_cycles=0.1)
+    mapping["precision"] = {"history": "float64"}
+    out = tmp_path / "out"
+    assert main(["run", str(write_config(tmp_path, mapping)), "--out", str(out), "--quiet"]) == 0
+    # take the key out of both, as an older version wrote them
+    text = (out / "config.yaml").read_text()
+    header = "".join(line for line in text.splitlines(keepends=True) if line.startswith("#"))
+    config = yaml.safe_load(text)
+    assert config.pop("precision") == {"history": "float64"}
+    (out / "config.yaml").write_text(header + yaml.safe_dump(config))
+    with np.load(out / "checkpoint.npz") as data:
+        arrays = {name: data[name] for name in data.files}
+    meta = json.loads(bytes(arrays["meta"]).decode())
+    assert meta.pop("history_precision") == "float64" and arrays["pair_normal_force"].dtype == np.float64
+    arrays["meta"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
+    np.savez(out / "checkpoint.npz", **arrays)
+    assert main(["run", "--resume", str(out), "--set", "time.cycles=0.3", "--quiet"]) == 0
+    assert yaml.safe_load((out / "config.yaml").read_text())["precision"] == {"history": "float64"}
+    # and asking for float32 at a resume is refused with the reason
+    capsys.readouterr()
+    assert main(["run", "--resume", str(out), "--set", "time.cycles=0.4", "--set", "precision.history=float32",
+                 "--quiet"]) != 0
+    assert "stores the contact history in float64, the config asks for float32" in capsys.readouterr().err

@@ -29,8 +29,9 @@ def _ke(sim):
 @pytest.mark.parametrize("e", [0.5, 0.9])
 def test_head_on_dissipation_equals_kinetic_energy_lost_over_onset_phases(e, device):
     """75 head-on pairs (large species 0, small species 1), each starting contact at its own phase of the step."""
+    # float64 history: W_diss is checked against the loss to 1e-9; S_prev rounded to float32 enters every dS (8e-7)
     v_in, v_out, m, sim = pair_impacts([0.01, 0.1, 1.0], e=e, ratio=2.0, statistics=True, species=(0, 1),
-                                       device=device)
+                                       device=device, precision="float64")
     k = len(m) // 2
     sample = sim.statistics.sample()
     mu = m[:k] * m[k:] / (m[:k] + m[k:])
@@ -110,6 +111,8 @@ def test_vibrated_layer_energy_balance_closes_and_series_add_up(case, device):
            "interactions": {name: dict(LAYER_CASES[case]) for name in ("particle_particle", "particle_wall")},
            "particles": {"layers": [{"diameter": D, "count": 2}, {"diameter": 0.5 * D, "count": 2, "species": 1}],
                          "delta": 0.004, "jitter": 0.0015, "seed": 4}}
+    if case == "elastic_frictional":  # float64 history: the e = 1 normal law's loss is checked to 1e-6 of W_in
+        cfg["precision"] = {"history": "float64"}  # (float32 history books 8.5e-6: S_prev's rounding in each dS)
     sim = warpdem.Simulation(cfg, device=device, statistics=True)
     recorder = StatisticsRecorder(sim.statistics)
     per_cycle = 16

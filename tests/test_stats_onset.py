@@ -21,6 +21,9 @@ SPEEDS = [0.01, 0.1, 1.0]
 # measured worst |W_diss - lost| / KE_in over all cases below: 1.5e-10 (pairs), 1.1e-11 (walls),
 # round-off of the kinetic-energy difference; the missing onset work was 5.2e-3 (hysteretic)
 LIMIT = 1e-9
+# float64 history: with S_prev stored as float32 its rounding enters every dS, and W_diss misses the loss by
+# 2.5e-7 to 7.8e-7 of KE_in (measured), above LIMIT
+PRECISION = "float64"
 
 
 def _ke(m, v):
@@ -30,7 +33,7 @@ def _ke(m, v):
 @pytest.mark.parametrize("model", ["hysteretic", "spring_dashpot"])
 @pytest.mark.parametrize("e", [0.5, 0.9, 1.0])
 def test_wall_collision_work_equals_kinetic_energy_lost_at_every_onset_phase(model, e, device):
-    v_in, v_out, sim = wall_impacts(SPEEDS, e=e, model=model, statistics=True, device=device)
+    v_in, v_out, sim = wall_impacts(SPEEDS, e=e, model=model, statistics=True, device=device, precision=PRECISION)
     m = sim.masses
     ke_in = _ke(m, v_in)
     lost = ke_in - _ke(m, v_out)
@@ -47,7 +50,8 @@ def test_wall_collision_work_equals_kinetic_energy_lost_at_every_onset_phase(mod
 @pytest.mark.parametrize("model", ["hysteretic", "spring_dashpot"])
 @pytest.mark.parametrize("e", [0.5, 0.9, 1.0])
 def test_pair_collision_work_equals_kinetic_energy_lost_at_every_onset_phase(model, e, device):
-    v_in, v_out, m, sim = pair_impacts(SPEEDS, e=e, ratio=2.0, model=model, statistics=True, device=device)
+    v_in, v_out, m, sim = pair_impacts(SPEEDS, e=e, ratio=2.0, model=model, statistics=True, device=device,
+                                       precision=PRECISION)
     k = len(m) // 2
     lost_each = _ke(m, v_in) - _ke(m, v_out)
     lost = lost_each[:k] + lost_each[k:]
@@ -67,7 +71,8 @@ def test_per_particle_and_per_species_work_match_kinetic_energy_lost_by_each(dev
     edge = 40 * D
     cfg = config((edge, edge, 12 * D), lid=False, pp={"restitution": 0.7, "static_friction": 0.5,
                                                       "dynamic_friction": 0.45},
-                 pw={"restitution": 0.8, "static_friction": 0.6, "dynamic_friction": 0.55})
+                 pw={"restitution": 0.8, "static_friction": 0.6, "dynamic_friction": 0.55},
+                 precision={"history": PRECISION})
     dt = warpdem.Simulation.from_particles(cfg, positions=[[edge / 2, edge / 2, D]], diameters=[D], device="cpu").dt
     # species 0: spheres falling onto the floor with a random onset phase and some spin
     xw = np.column_stack([(2 + 3 * np.arange(n_wall)) * D, np.full(n_wall, 2 * D),

@@ -20,8 +20,9 @@ def test_sliding_work_is_the_whole_loss_of_elastic_grazing_impacts(device):
     phases = 13
     # v_t / v_n = 0.5 sticks part of the time, 8 slides throughout
     for ratio in (0.5, 8.0):
+        # float64 history: W_diss is checked against the loss to 1e-9 (float32 S_prev: 7.9e-6 at e = 1)
         v_in, v_out, sim = wall_impacts(vn, e=1.0, phases=phases, tangential=ratio * np.repeat(vn, phases),
-                                        friction=(0.6, 0.55), statistics=True, device=device)
+                                        friction=(0.6, 0.55), statistics=True, device=device, precision="float64")
         m = sim.masses
         inertia = 0.4 * m * (0.5 * D) ** 2
         s = sim.state()

@@ -15,6 +15,8 @@ over (the arithmetic inside the step stays float64). Variants:
 - ``F_n``, ``S_prev``, ``F_t``: one contact-history field (``normal_force``, ``overlap``,
   ``tangential_force``) of both the pair and the wall table (``sim.contacts.pairs`` / ``.walls``);
 - ``history``: all three together;
+- ``float64 + 1e-12 m all`` (and ``... b``, quickstart part only): every particle moved by a random
+  vector of components up to 1e-12 m (seeds 1, 2): a perturbation of every contact at once;
 - ``float32 storage``: not an emulation, the engine itself with ``precision.history: float32``
   (history, rolling moment included, stored as float32 in both tables), started from the same
   float64 checkpoint (``load_checkpoint(..., convert_precision=True)`` rounds it once);
@@ -79,6 +81,7 @@ PERTURBED_B = "float64 + 1e-12 m b"  # the last particle moved along y
 PERTURBATION = 1e-12  # m
 FLOAT32 = "float32 storage"  # the engine with precision.history: float32
 FLOAT32_PERTURBED = "float32 storage + 1e-12 m"  # and particle 0 moved along x
+JITTERED = ("float64 + 1e-12 m all", "float64 + 1e-12 m all b")  # every particle moved (seeds 1, 2)
 
 
 @wp.kernel
@@ -121,6 +124,13 @@ def perturb(sim, particle=0, axis=0):
 def with_precision(cfg, variant):
     """The config of a variant: FLOAT32 stores the contact history in float32, the others in float64."""
     return dict(cfg, precision={"history": "float32" if variant.startswith(FLOAT32) else "float64"})
+
+
+def jitter(sim, seed):
+    """Move every particle by a random vector of components uniform in +-PERTURBATION."""
+    x = sim.particle_state.position.numpy()
+    x += np.random.default_rng(seed).uniform(-PERTURBATION, PERTURBATION, x.shape)
+    sim.particle_state.position.assign(wp.array(x, dtype=wp.vec3d, device=sim.device))
 
 
 def start(cfg, path, variant, statistics=False):
@@ -288,7 +298,7 @@ def vibrated_part(cycles, jobs):
 
 # --------------------------------------------------------------------------------- quickstart layer
 QUICKSTART = Path(__file__).resolve().parents[1] / "configs" / "quickstart.yaml"
-LAYER_VARIANTS = ("float64", PERTURBED, PERTURBED_B, FLOAT32, FLOAT32_PERTURBED)
+LAYER_VARIANTS = ("float64", PERTURBED, PERTURBED_B, *JITTERED, FLOAT32, FLOAT32_PERTURBED)
 LAYER_CHUNK = 100  # steps between samples
 
 
@@ -300,6 +310,8 @@ def layer_run(variant, cycles):
         perturb(sim)
     elif variant == PERTURBED_B:
         perturb(sim, -1, 1)
+    elif variant in JITTERED:
+        jitter(sim, 1 + JITTERED.index(variant))
     period = sim.config.vibration.period
     per_cycle = int(round(period / sim.dt))
     chunks = int(round(cycles * per_cycle / LAYER_CHUNK))
@@ -316,7 +328,7 @@ def layer_run(variant, cycles):
             residuals.append(budget["energy_residual"] / budget["cumulative_input_work"])
             diss.append(budget["cumulative_dissipated_work"] / budget["cumulative_input_work"])
     t, zc, floor = np.array(t), np.array(zc), np.array(floor)
-    return {"t": t, "zc": zc, "period": period, "residuals": residuals, "diss": diss[-1],
+    return {"t": t, "zc": zc, "period": period, "residuals": residuals, "diss": diss,
             "takeoff": takeoff_phases(t, floor, weight, period, sim.config.vibration.phase)}
 
 
@@ -339,9 +351,12 @@ def layer_part(cycles, jobs):
     for variant, r in zip(variants, results):
         dz = np.abs(r["zc"] - ref["zc"]) / D
         print(f"  {variant:26s} " + " ".join(f"{dz[cycle == c].max():9.1e}" for c in range(int(cycle.max()) + 1)))
-    print("energy residual / W_in at the end of each cycle; W_diss / W_in at the end")
+    print("energy residual / W_in at the end of each cycle")
     for variant, r in zip(variants, results):
-        print(f"  {variant:26s} " + " ".join(f"{v:10.3e}" for v in r["residuals"]) + f"   {r['diss']:.6f}", flush=True)
+        print(f"  {variant:26s} " + " ".join(f"{v:10.3e}" for v in r["residuals"]), flush=True)
+    print("W_diss / W_in at the end of each cycle")
+    for variant, r in zip(variants, results):
+        print(f"  {variant:26s} " + " ".join(f"{v:10.6f}" for v in r["diss"]), flush=True)
 
 
 # ------------------------------------------------------------------------------ isolated collisions
@@ -406,7 +421,7 @@ def collision_part():
     print("isolated collisions: 3 speeds x 10 onset phases; head-on pairs (equal spheres) and floor impacts,\n"
           "frictionless; oblique frictional floor impacts (v_t = 0.5 v_n, mu 0.5/0.45): rebound slip velocity")
     print(f"{'e':>4s} {'variant':20s} {'pair max |e/e64 - 1|':>21s} {'wall max |e/e64 - 1|':>21s} "
-          f"{'oblique max |d slip|/v_t':>25s} {'pair max |e/e_law-1|':>21s}")
+          f"{'oblique max |d slip|/v_t':>25s} {'pair max |e/e_law-1|':>21s} {'wall max |e/e_law-1|':>21s}")
     from warpdem.materials import hysteretic_restitution
     for e in (0.9, 0.5):
         ref = None
@@ -417,7 +432,8 @@ def collision_part():
             dw = float(np.max(np.abs(ew / ref[1] - 1)))
             ds = float(np.max(np.abs(slip - ref[2])))
             law = float(np.max(np.abs(ep / hysteretic_restitution(e) - 1)))
-            print(f"{e:4.1f} {variant:20s} {dp:21.3e} {dw:21.3e} {ds:25.3e} {law:21.3e}", flush=True)
+            wall_law = float(np.max(np.abs(ew / hysteretic_restitution(e) - 1)))
+            print(f"{e:4.1f} {variant:20s} {dp:21.3e} {dw:21.3e} {ds:25.3e} {law:21.3e} {wall_law:21.3e}", flush=True)
 
 
 if __name__ == "__main__":

@@ -7,7 +7,9 @@ The layer is ``warpdem bench``'s mono case on a 3 mm box (2,268 spheres of 0.16 
 40 Hz) after a 0.5 ms settle, then ``--steps`` vibrated steps (default 1,000) on the CPU. The
 comparison prints the largest position difference in particle diameters and the largest velocity
 difference relative to the largest speed; a rewrite of the engine that keeps float64 storage must
-stay within 1e-9 of a diameter over 1,000 steps (issue 12).
+stay within 1e-9 of a diameter over 1,000 steps (issue 12): compare with ``--precision float64``
+(the contact history's default storage is float32, docs/model.md "Precision"; trees older than the
+option store float64 and take no ``--precision``).
 """
 
 from __future__ import annotations

@@ -81,7 +81,7 @@ class GuardConfig:
 
 
 #: Default storage precision of the contact history (docs/model.md, "Precision", has the measurements).
-DEFAULT_HISTORY_PRECISION = "float64"
+DEFAULT_HISTORY_PRECISION = "float32"
 
 
 @dataclass(frozen=True)
