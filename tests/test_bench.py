@@ -60,11 +60,11 @@ def test_mixed_case_is_a_contact_dense_bed_in_scrambled_order(case, edge):
     assert 2 * len(pairs) / n >= 4.0  # already in the built packing
 
 
-def test_mixed_bed_is_sorted_in_memory_unless_told_not_to():
-    """The mixed bed's particles are scrambled; the default run sorts them by cell, the "unsorted"
-    variant keeps them scrambled. Listed pairs sit about N/3 apart in memory when scrambled and, sorted,
+def test_mixed_bed_is_sorted_in_memory_when_asked():
+    """The mixed bed's particles are scrambled; the "sorted" variant sorts them by cell, the default
+    keeps them scrambled. Listed pairs sit about N/3 apart in memory when scrambled and, sorted,
     within about one row of cell columns (1/15 of N on this box of 15 x 15 columns: measured 0.066 N)."""
-    rows = {v: measure("mixed", 0.0025, "cpu", warmup=5, steps=5, settle=0.0, variant=v) for v in ("graph", "unsorted")}
-    assert rows["unsorted"]["pair_index_gap"] > 0.25
-    assert rows["graph"]["pair_index_gap"] < 0.3 * rows["unsorted"]["pair_index_gap"]
-    assert rows["graph"]["contacts_per_particle"] == pytest.approx(rows["unsorted"]["contacts_per_particle"], rel=1e-6)
+    rows = {v: measure("mixed", 0.0025, "cpu", warmup=5, steps=5, settle=0.0, variant=v) for v in ("sorted", "graph")}
+    assert rows["graph"]["pair_index_gap"] > 0.25  # the default: never reordered
+    assert rows["sorted"]["pair_index_gap"] < 0.3 * rows["graph"]["pair_index_gap"]
+    assert rows["sorted"]["contacts_per_particle"] == pytest.approx(rows["graph"]["contacts_per_particle"], rel=1e-6)

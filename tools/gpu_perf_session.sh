@@ -41,9 +41,9 @@ bench() {  # tree label cases variants (no cases: skipped)
 profile "$ROOT" new "${PROFILE_CASES-mono binary mixed}"
 [ -n "$BASE" ] && profile "$BASE" base "${BASE_PROFILE_CASES-mono binary}"
 bench "$ROOT" new "$CASES" graph
-# what the spatial sort gains (the mixed beds are scrambled; the lattice cases start in cell order)
-bench "$ROOT" new_unsorted "${UNSORTED_CASES-mixed binary_mixed}" unsorted
+# what the spatial sort gains (the mixed beds are scrambled; the default never sorts)
+bench "$ROOT" new_sorted "${SORTED_CASES-mixed binary_mixed}" sorted
 bench "$ROOT" new_stats "${STATS_CASES-binary}" stats
-bench "$ROOT" new_fp32 "${FP32_CASES-binary binary_mixed}" fp32  # float32 contact-history storage
+bench "$ROOT" new_fp64 "${FP64_CASES-binary binary_mixed}" fp64  # float64 contact-history storage
 [ -n "$BASE" ] && bench "$BASE" base "$BASE_CASES" graph
 tar czf "$OUT/perf.tar.gz" -C "$OUT" perf && rm -rf "$R"

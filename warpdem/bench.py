@@ -211,11 +211,13 @@ def build(case: str, edge: float, device, gamma=4.0, frequency=40.0, use_graph=T
 
 #: Benchmark variants: how the step runs.
 VARIANTS = {
-    "graph": "CUDA graph replay, particles sorted in memory every neighbors.sort_interval steps (the default)",
+    "graph": "CUDA graph replay, the config defaults (particles in the order they were made, history float32)",
     "nograph": "kernel launches one by one",
     "stats": "graph with collision/energy statistics on",
-    "unsorted": "graph, particles never reordered (sort_interval 0: the mixed cases stay scrambled)",
-    "fp32": "graph, contact history stored as float32 (precision.history)",
+    "sorted": "graph, particles sorted in memory every 1000 steps and at the start (neighbors.sort_interval)",
+    "unsorted": "graph, particles never reordered (sort_interval 0, the default: the mixed cases stay scrambled)",
+    "fp32": "graph, contact history stored as float32 (precision.history; the default since 0bdfdfa)",
+    "fp64": "graph, contact history stored as float64",
 }
 
 
@@ -249,7 +251,8 @@ def measure(case, edge, device, warmup, steps, variant="graph", settle=2.0e-3, c
     t0 = time.perf_counter()
     before = _device_bytes(device)
     sim = build(case, edge, device, use_graph=variant != "nograph", statistics=variant == "stats",
-                sort_interval=0 if variant == "unsorted" else None, precision="float32" if variant == "fp32" else None)
+                sort_interval={"sorted": 1000, "unsorted": 0}.get(variant),
+                precision={"fp32": "float32", "fp64": "float64"}.get(variant))
     built = time.perf_counter() - t0
     if settle > 0:
         sim.settle(settle, damping_rate=3000.0)

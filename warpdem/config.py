@@ -69,7 +69,7 @@ class OutputConfig:
 class NeighborConfig:
     skin: float | None = None  # [m]; None = 0.2 * smallest diameter
     capacity: int | None = None  # starting pair slots per particle; None = INITIAL_CAPACITY (grown as needed)
-    sort_interval: int = 1000  # steps between spatial reorderings of the particles in memory; 0 = never
+    sort_interval: int = 0  # steps between spatial reorderings of the particles in memory; 0 = never (docs/model.md)
     bucket_capacity: int | None = None  # no effect since the cell list is sorted (kept so old configs load)
 
 

@@ -2,9 +2,10 @@
 
 Neighbours in space are made neighbours in memory, so that the threads of a warp read their
 partners' positions, velocities and radii from a few cache lines instead of scattered ones
-(a vibrated layer mixes quickly, and a user's particle file can be in any order). Every
-``neighbors.sort_interval`` steps (at the first error check after each multiple of it, and once
-when the simulation is built) the particles are sorted by the cell list's bucket order, index order
+(a vibrated layer mixes quickly, and a user's particle file can be in any order). With
+``neighbors.sort_interval`` > 0 (off by default: no gain was measured on an H100, docs/model.md),
+every that many steps (at the first error check after each multiple of it, and once when the
+simulation is built) the particles are sorted by the cell list's bucket order, index order
 within a bucket (a stable sort, so CPU runs stay bitwise reproducible), and every per-particle
 array moves with them: the model (radius, mass, ...), the state, the neighbour list's reference
 positions, the pair and wall contact histories (partners renumbered) and the statistics

@@ -126,7 +126,7 @@ KEYS: tuple[Key, ...] = (
     Key("neighbors.capacity", "int", "partners", 1, 4096, nullable=True,
         doc="starting contact slots per particle, grown as rows need; null = 8 (docs/model.md)"),
     Key("neighbors.sort_interval", "int", "steps", 0, INT32_MAX,
-        doc="steps between spatial reorderings of the particles in memory (docs/model.md); 0 = never"),
+        doc="steps between spatial reorderings of the particles in memory, e.g. 1000; 0 = never (the default: no gain measured on an H100, docs/performance.md)"),
     Key("neighbors.bucket_capacity", "int", "particles", 1, 65536, nullable=True,
         doc="no effect (the cell list is sorted and has no per-cell capacity); accepted so that old configs load"),
     Key("guard.check_interval", "int", "steps", 1, INT32_MAX, doc="steps between reads of the device error flags"),

@@ -281,7 +281,7 @@ class Simulation:
 
     def sort_particles(self):
         """Sort the particles in device memory by cell now (``warpdem.ordering``); results do not change
-        beyond the order of floating-point sums. Runs by itself every ``neighbors.sort_interval`` steps."""
+        beyond the order of floating-point sums. Runs by itself every ``neighbors.sort_interval`` steps (if > 0)."""
         self._apply_order(self.neighbors.spatial_order(self.particle_state.position))
 
     def adopt_order(self, ids):
