@@ -136,3 +136,22 @@ def test_errors_name_the_users_particle():
     sim.particle_state.velocity.assign(v)
     with pytest.raises(warpdem.SimulationError, match=f"particle {user}\\b"):
         sim.step(30)
+
+
+def test_sweep_final_state_from_a_sorted_checkpoint_is_in_the_users_order(tmp_path):
+    """A sweep point killed after its end checkpoint gets its final state rebuilt from the checkpoint;
+    with sorting on, that checkpoint is in device order, and the rebuilt state must be the user's."""
+    from warpdem.sweep import worker
+
+    from util import quick_mapping
+
+    m = quick_mapping(2, cycles=0.05)
+    m["neighbors"] = {"sort_interval": 50}
+    result = warpdem.run_case(m, device="cpu", run_dir=tmp_path / "p", analyze=False)
+    with np.load(tmp_path / "p" / "checkpoint.npz") as ck:
+        assert not np.array_equal(ck["particle_ids"], np.arange(len(ck["particle_ids"])))
+    worker._state_from_folder(tmp_path / "p")
+    with np.load(tmp_path / "p" / worker.FINAL_STATE) as f:
+        np.testing.assert_array_equal(f["positions"], result.state["position_unwrapped"])
+        np.testing.assert_array_equal(f["velocities"], result.state["velocity"])
+        np.testing.assert_array_equal(f["diameters"], result.state["diameter"])

@@ -230,8 +230,13 @@ def _state_from_folder(folder: Path):
     from ..h5md import Trajectory
 
     with np.load(folder / "checkpoint.npz") as ck, Trajectory(folder) as traj:
-        state = {"position": ck["position"], "velocity": ck["velocity"], "angular_velocity": ck["angular_velocity"],
-                 "diameter": traj.diameter, "species": traj.species}
+        # the checkpoint holds device order (spatial reordering, format 4): back to the user's order
+        ids = ck["particle_ids"] if "particle_ids" in ck else np.arange(ck["position"].shape[0])
+        state = {"diameter": traj.diameter, "species": traj.species}
+        for key in ("position", "velocity", "angular_velocity"):
+            values = ck[key]
+            state[key] = np.empty_like(values)
+            state[key][ids] = values
     _write_state(folder, state)
 
 
