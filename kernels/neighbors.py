@@ -2,7 +2,7 @@
 
 Cells are cubes of edge w = 2 r_max + skin, hashed into a fixed table of buckets (cell
 coordinates modulo the table dimensions, as in Warp's HashGrid, so any coordinate, negative
-ones included, has a bucket). A rebuild computes each particle's bucket (:func:`bucket_keys`),
+ones included, has a bucket). A rebuild computes each particle's bucket (:func:`prepare_grid_points`),
 sorts the particles by bucket with a stable radix sort (``wp.utils.radix_sort_pairs``: equal
 buckets keep index order, on the CPU and the GPU alike) and marks where each bucket's run starts
 and ends in the sorted order (:func:`bucket_ranges`): a counting-sort cell list with no
@@ -88,20 +88,18 @@ def wrapped_point(x: wp.vec3d, box: Box):
     return wp.vec3(wp.float32(x[0]), wp.float32(x[1]), wp.float32(x[2]))
 
 
-@wp.kernel
-def bucket_keys(points: wp.array(dtype=wp.vec3), grid: CellGrid):
-    """keys[i] = bucket of particle i, order[i] = i: the input of the stable sort by bucket."""
-    i = wp.tid()
-    grid.keys[i] = point_bucket(grid, points[i])
+@wp.func
+def set_key(grid: CellGrid, i: wp.int32, p: wp.vec3):
+    """keys[i] = bucket of particle i at p, order[i] = i: the input of the stable sort by bucket."""
+    grid.keys[i] = point_bucket(grid, p)
     grid.order[i] = i
 
 
 @wp.kernel
 def position_keys(position: wp.array(dtype=wp.vec3d), box: Box, grid: CellGrid):
-    """As :func:`bucket_keys`, from the float64 positions (spatial reordering, between rebuilds)."""
+    """Sort keys from the positions alone (spatial reordering, between rebuilds)."""
     i = wp.tid()
-    grid.keys[i] = point_bucket(grid, wrapped_point(position[i], box))
-    grid.order[i] = i
+    set_key(grid, i, wrapped_point(position[i], box))
 
 
 @wp.kernel
@@ -178,11 +176,14 @@ def prepare_grid_points(
     box: Box,
     points: wp.array(dtype=wp.vec3),
     reference: wp.array(dtype=wp.vec3d),
+    grid: CellGrid,
 ):
-    """Float32 copy of the positions, wrapped into the box on periodic axes; new reference."""
+    """Float32 copy of the positions, wrapped into the box on periodic axes; new reference; sort keys."""
     i = wp.tid()
     reference[i] = position[i]
-    points[i] = wrapped_point(position[i], box)
+    p = wrapped_point(position[i], box)
+    points[i] = p
+    set_key(grid, i, p)
 
 
 @wp.func

@@ -167,8 +167,12 @@ class NeighborList:
         The view aliases the cell list's scratch: use it before the next rebuild.
         """
         wp.launch(kn.position_keys, self.n, inputs=[position, self.box, self.grid], device=self.device)
-        wp.utils.radix_sort_pairs(self.grid.keys, self.grid.order, self.n)
+        self._sort_by_bucket()
         return self.grid.order[: self.n]
+
+    def _sort_by_bucket(self):
+        """Stable sort of (keys, order) by bucket: the keys' kernel set order to the identity."""
+        wp.utils.radix_sort_pairs(self.grid.keys, self.grid.order, self.n)
 
     def permuted(self, perm: wp.array, gather):
         """The particles were reordered (new s = old perm[s]): carry the reference positions along and
@@ -199,10 +203,9 @@ class NeighborList:
         """Rebuild the list now, carrying the history of surviving pairs."""
         if self.n == 0:
             return
-        wp.launch(kn.prepare_grid_points, self.n, inputs=[position, self.box, self.points, self.reference],
+        wp.launch(kn.prepare_grid_points, self.n, inputs=[position, self.box, self.points, self.reference, self.grid],
                   device=self.device)
-        wp.launch(kn.bucket_keys, self.n, inputs=[self.points, self.grid], device=self.device)
-        wp.utils.radix_sort_pairs(self.grid.keys, self.grid.order, self.n)
+        self._sort_by_bucket()
         wp.launch(kn.clear_buckets, self.buckets, inputs=[self.grid], device=self.device)
         wp.launch(kn.bucket_ranges, self.n, inputs=[self.grid, self.n], device=self.device)
         wp.launch(

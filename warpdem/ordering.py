@@ -50,10 +50,6 @@ class ParticleOrder:
         out[self._ids] = values
         return out
 
-    def from_user(self, values: np.ndarray) -> np.ndarray:
-        """Per-particle values in the user's order, in device order."""
-        return np.asarray(values)[self._ids]
-
     def user_index(self, device_index: int) -> int:
         """The user's index of the particle at a device index (error reports)."""
         return int(self._ids[device_index])
@@ -61,14 +57,6 @@ class ParticleOrder:
     def due(self, step_before: int, step_after: int) -> bool:
         """Whether a sort falls in the steps (step_before, step_after]: a multiple of the interval passed."""
         return self.interval > 0 and step_after // self.interval > step_before // self.interval
-
-    def set_ids(self, ids: np.ndarray):
-        """Adopt a recorded order (checkpoint loading); the device arrays must already be in it."""
-        ids = np.asarray(ids, dtype=np.int64)
-        if ids.shape != (self.n,) or not np.array_equal(np.sort(ids), np.arange(self.n)):
-            raise ValueError(f"particle ids must be a permutation of 0..{self.n - 1}")
-        self._ids = ids
-        self.ids.assign(wp.array(ids.astype(np.int32), dtype=wp.int32, device=self.device))
 
     def arrays(self) -> dict:
         """What a checkpoint must hold to resume in this memory order."""
