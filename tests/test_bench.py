@@ -68,3 +68,13 @@ def test_mixed_bed_is_sorted_in_memory_when_asked():
     assert rows["graph"]["pair_index_gap"] > 0.25  # the default: never reordered
     assert rows["sorted"]["pair_index_gap"] < 0.3 * rows["graph"]["pair_index_gap"]
     assert rows["sorted"]["contacts_per_particle"] == pytest.approx(rows["graph"]["contacts_per_particle"], rel=1e-6)
+
+
+def test_reference_variant_times_the_reference_engine():
+    """The "reference" variant times warpdem.reference_engine on the same settled, warmed-up layer: a finite
+    rate, the layer's contacts (counted in its own full rows), one grid build a step."""
+    row = measure("dense", 0.0012, "cpu", warmup=10, steps=20, settle=0.0, variant="reference")
+    assert row["variant"] == "reference" and row["particles"] == 7 * 7 * 7
+    assert np.isfinite(row["particle_steps_per_s"]) and row["particle_steps_per_s"] > 0
+    assert row["contacts_per_particle"] == pytest.approx(4 + 2 * 6 / 7, abs=0.01)
+    assert row["rebuilds"] == 20 and row["list_row_max"] <= row["capacity"]

@@ -39,6 +39,7 @@ from scipy.spatial import cKDTree
 
 from .config import SimulationConfig
 from .materials import series, sphere_mass, wall_loading_stiffness
+from .reference_engine import ReferenceEngine
 from .simulation import Simulation
 
 D1, D2 = 1.6e-4, 8.0e-5
@@ -218,6 +219,8 @@ VARIANTS = {
     "unsorted": "graph, particles never reordered (sort_interval 0, the default: the mixed cases stay scrambled)",
     "fp32": "graph, contact history stored as float32 (precision.history; the default since 0bdfdfa)",
     "fp64": "graph, contact history stored as float64",
+    "reference": "the straightforward reference: a hash-grid query every step, one thread per particle, full list, "
+                 "no atomics (warpdem.reference_engine)",
 }
 
 
@@ -239,6 +242,8 @@ def _timed(sim, steps):
 
 
 def _contacts_per_particle(sim):
+    if hasattr(sim, "contacts_per_particle"):  # the reference engine counts its own
+        return sim.contacts_per_particle()
     return 2.0 * int(sim.open_contacts()[1].sum()) / sim.n  # open pair contacts, counted on the device
 
 
@@ -246,7 +251,10 @@ def measure(case, edge, device, warmup, steps, variant="graph", settle=2.0e-3, c
             report=None):
     """One benchmark row (dict); with ``cycles`` > 0 its ``cycle`` entry lists the timed pieces.
 
-    ``report``: called with each cycle piece as it is measured (progress on long runs).
+    ``report``: called with each cycle piece as it is measured (progress on long runs). Variant
+    "reference": the ReferenceEngine copied from the settled and warmed-up Simulation runs its own
+    ``warmup`` steps (compilation, graph capture), then is timed; ``rebuilds`` counts its grid
+    builds (one a step), ``capacity`` and ``list_row_*`` its contact rows (full list, open contacts).
     """
     t0 = time.perf_counter()
     before = _device_bytes(device)
@@ -257,24 +265,28 @@ def measure(case, edge, device, warmup, steps, variant="graph", settle=2.0e-3, c
     if settle > 0:
         sim.settle(settle, damping_rate=3000.0)
     sim.step(warmup)
+    engine = sim
+    if variant == "reference":
+        engine = ReferenceEngine.from_simulation(sim)
+        engine.step(warmup)
     wp.synchronize_device(sim.device)
     setup = time.perf_counter() - t0
-    elapsed, rebuilds = _timed(sim, steps)
-    contacts = _contacts_per_particle(sim)
-    list_rows = sim.contacts.pairs.count.numpy()  # partners per half-list row (capacity is per row)
+    elapsed, rebuilds = _timed(engine, steps)
+    contacts = _contacts_per_particle(engine)
+    list_rows = engine.pairs.count.numpy() if engine is not sim else sim.contacts.pairs.count.numpy()
     listed = sim.neighbors.pairs()  # device numbering: how far apart in memory a pair's particles are
     index_gap = float(np.abs(listed[:, 1] - listed[:, 0]).mean() / sim.n) if len(listed) else 0.0
     after = _device_bytes(sim.device)
-    measured = (after - before) / sim.n if before is not None else None
+    measured = (after - before) / sim.n if before is not None and engine is sim else None
     pieces = []
     if cycles > 0:
         period = sim.config.vibration.period
         per_piece = max(1, int(round(period / chunks / sim.dt)))
         for _ in range(int(round(cycles * chunks))):
-            seconds, piece_rebuilds = _timed(sim, per_piece)
-            pieces.append({"phase": (sim.time / period) % 1.0, "steps": per_piece, "seconds": seconds,
+            seconds, piece_rebuilds = _timed(engine, per_piece)
+            pieces.append({"phase": (engine.time / period) % 1.0, "steps": per_piece, "seconds": seconds,
                            "particle_steps_per_s": sim.n * per_piece / seconds, "rebuilds": piece_rebuilds,
-                           "contacts_per_particle": _contacts_per_particle(sim)})
+                           "contacts_per_particle": _contacts_per_particle(engine)})
             if report is not None:
                 report(pieces[-1])
     row = {
@@ -289,16 +301,16 @@ def measure(case, edge, device, warmup, steps, variant="graph", settle=2.0e-3, c
         "particle_steps_per_s": sim.n * steps / elapsed,
         "steps_per_s": steps / elapsed,
         "contacts_per_particle": contacts,
-        "capacity": sim.neighbors.capacity,
+        "capacity": engine.capacity if engine is not sim else sim.neighbors.capacity,
         "list_row_mean": float(list_rows.mean()),
         "list_row_max": int(list_rows.max()),
         "pair_index_gap": index_gap,
         "rebuilds": rebuilds,
-        "bytes_per_particle": sim.memory_bytes() / sim.n,
+        "bytes_per_particle": engine.memory_bytes() / sim.n,
         "measured_device_bytes_per_particle": measured,
         "build_s": built,
         "setup_and_warmup_s": setup,
-        "graph": sim.uses_graph,
+        "graph": engine.uses_graph,
         "settle_s": settle,
     }
     if pieces:
@@ -332,14 +344,14 @@ def main(argv=None):
     args = parser.parse_args(argv)
     wp.config.log_level = wp.LOG_WARNING
     rows = []
-    header = f"{'case':12s} {'variant':8s} {'edge m':>7s} {'N':>8s} {'p-steps/s':>11s} {'steps/s':>9s} " \
+    header = f"{'case':12s} {'variant':9s} {'edge m':>7s} {'N':>8s} {'p-steps/s':>11s} {'steps/s':>9s} " \
              f"{'contacts/p':>10s} {'rebuilds':>8s} {'B/particle':>10s} {'GPU B/p':>8s}  device"
     print(header, flush=True)
     for case, edge, variant in itertools.product(args.cases, args.edge, args.variants):
         r = measure(case, edge, args.device, args.warmup, args.steps, variant, settle=args.settle,
                     cycles=args.cycles, chunks=args.chunks, report=_print_piece)
         rows.append(r)
-        print(f"{r['case']:12s} {r['variant']:8s} {r['edge_m']:7.4f} {r['particles']:8d} "
+        print(f"{r['case']:12s} {r['variant']:9s} {r['edge_m']:7.4f} {r['particles']:8d} "
               f"{r['particle_steps_per_s']:11.3e} {r['steps_per_s']:9.1f} {r['contacts_per_particle']:10.2f} "
               f"{r['rebuilds']:8d} {r['bytes_per_particle']:10.0f} "
               f"{(r['measured_device_bytes_per_particle'] or 0):8.0f}  {r['device']}", flush=True)
