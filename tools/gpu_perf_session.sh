@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One GPU-host performance measurement (after the staging steps: warp installed, ~/warp-env.sh sourced):
 # the CUDA-parametrised tests, then the per-kernel profile (tools/profile_step.py) and the benchmark
-# (warpdem bench) of this tree and of a base tree (BASE, default .gpuhost/base: `git archive` of the
+# (warpdem bench), the pair-kernel ablation (tools/ablate_pair_forces.py) of this tree and of a base tree (BASE, default .gpuhost/base: `git archive` of the
 # commit before the perf work), alternated in one session on one card. Everything lands in
 # $OUT/perf.tar.gz (one file: the host returns at most eight).
 #   CASES="mono binary dense" STEPS=2000 WARMUP=1000 bash tools/gpu_perf_session.sh
@@ -38,11 +38,18 @@ bench() {  # tree label cases variants (no cases: skipped)
      --cases $3 --variants ${4:-graph} --settle ${SETTLE:-2e-3} --warmup $WARMUP --steps $STEPS --json "$R/bench_$2.json" 2>&1 \
      | grep -v "^Module" | tee "$R/bench_$2.txt")
 }
+ablate() {  # cases (none: skipped): the pair kernel against its stripped copies, scrambled and sorted
+  [ -z "$1" ] && return
+  timeout $(left) python3 tools/ablate_pair_forces.py --cases $1 --sorted --json "$R/ablate.json" 2>&1 \
+    | grep -v "^Module" | tee "$R/ablate.txt"
+}
+ablate "${ABLATE_CASES-mixed}"
 profile "$ROOT" new "${PROFILE_CASES-mono binary mixed}"
 [ -n "$BASE" ] && profile "$BASE" base "${BASE_PROFILE_CASES-mono binary}"
 bench "$ROOT" new "$CASES" graph
 # what the spatial sort gains (the mixed beds are scrambled; the default never sorts)
 bench "$ROOT" new_sorted "${SORTED_CASES-mixed binary_mixed}" sorted
+bench "$ROOT" new_reference "${REFERENCE_CASES-}" "graph reference"  # the straightforward engine beside it
 bench "$ROOT" new_stats "${STATS_CASES-binary}" stats
 bench "$ROOT" new_fp64 "${FP64_CASES-binary binary_mixed}" fp64  # float64 contact-history storage
 [ -n "$BASE" ] && bench "$BASE" base "$BASE_CASES" graph
