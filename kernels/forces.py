@@ -72,6 +72,7 @@ def contact_update(
     r_eff: wp.float64,
     p: InteractionParams,
     dt: wp.float64,
+    book: wp.int32,
 ):
     """Advance one contact's history by a step.
 
@@ -79,7 +80,8 @@ def contact_update(
     of the particle relative to the partner and ``w_rel`` its relative angular velocity
     (mid-step velocities); ``r_eff`` [m] is the rolling radius R*. Returns the total and
     the tangential force on the row's particle [N], its rolling moment [N m], and this
-    step's dissipated, shear, sliding and rolling work [J] (kernels/stats.py).
+    step's dissipated, shear, sliding and rolling work [J] (kernels/stats.py); the dissipated,
+    shear and sliding work are computed only where ``book`` is nonzero (statistics on), else 0.
     """
     vn = wp.dot(vc, n)
     fn_old = read_normal_force(table, slot)
@@ -95,11 +97,15 @@ def contact_update(
     # Work increment along n: the law's own dS, except in the step where the contact starts
     # (no history, S_old = 0): then the contact points also closed the rest of the gap, and
     # the integrator moved them by vn dt along n, so that is the increment the force works on.
-    dS = S - S_old
-    if S_old == wp.float64(0.0):
-        dS = -vn * dt
-    diss, shear = contact_work(fn_old, fn, dS, ft_prev, ft, dst)
-    slide = sliding_work(ft_prev, ft, dst, p.tangential_ratio * k_load)
+    diss = wp.float64(0.0)
+    shear = wp.float64(0.0)
+    slide = wp.float64(0.0)
+    if book != 0:
+        dS = S - S_old
+        if S_old == wp.float64(0.0):
+            dS = -vn * dt
+        diss, shear = contact_work(fn_old, fn, dS, ft_prev, ft, dst)
+        slide = sliding_work(ft_prev, ft, dst, p.tangential_ratio * k_load)
     mr = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
     roll = wp.float64(0.0)
     if table.rolling != 0:  # allocated exactly when this interaction's mu_r > 0
@@ -191,7 +197,7 @@ def body_and_wall_forces(
             raise_error(errors, WALL_PENETRATION, i, step, S / r)
         began = read_overlap(wall_contacts, slot) == wp.float64(0.0)
         F, ft, mr, diss, shear, slide, roll = contact_update(
-            wall_contacts, slot, S, n, vc, w, model.wall_stiffness[i], m, r, params, history_dt
+            wall_contacts, slot, S, n, vc, w, model.wall_stiffness[i], m, r, params, history_dt, stats.enabled
         )
         if stats.enabled != 0:
             book_wall(stats, i, diss, shear, slide, roll)
@@ -256,7 +262,7 @@ def pair_forces(
         vc = (vi + wp.cross(wi, -ri * n)) - (state.velocity[j] + wp.cross(wj, rj * n))
         began = read_overlap(contacts, slot) == wp.float64(0.0)
         F, ft, mr, diss, shear, slide, roll = contact_update(
-            contacts, slot, S, n, vc, wi - wj, k_load, m_eff, ri * rj / (ri + rj), params, dt
+            contacts, slot, S, n, vc, wi - wj, k_load, m_eff, ri * rj / (ri + rj), params, dt, stats.enabled
         )
         if stats.enabled != 0:
             book_pair(stats, i, j, diss, shear, slide, roll)

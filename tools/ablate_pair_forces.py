@@ -81,7 +81,7 @@ def _variants(table_struct):
                 vc = (vi + wp.cross(wi, -ri * n)) - (state.velocity[j] + wp.cross(wj, rj * n))
                 F, ft, mr, diss, shear, slide, roll = kf.contact_update(
                     contacts, slot, S, n, vc, wi - wj, ki_ * kj / (ki_ + kj), mi * mj / (mi + mj),
-                    ri * rj / (ri + rj), params, dt)
+                    ri * rj / (ri + rj), params, dt, 0)
                 fi = fi + F
                 ti = ti + wp.cross(-ri * n, ft) + mr
                 if wp.static(partner_atomics):
