@@ -33,7 +33,14 @@ across the periodic seam; the true separation is the minimum image of the float6
 import warp as wp
 
 from .contact_laws import InteractionParams, coulomb_tangential, normal_force, rotate_into_plane
-from .contacts import ContactTable64, contact_slot, read_normal_force, read_overlap, read_tangential_force, write_history
+from .contacts import (
+    ContactTable64,
+    contact_slot,
+    read_normal_force,
+    read_overlap,
+    read_tangential_force,
+    write_history,
+)
 from .neighbors import HALTED, NEEDED_SLOTS, halted
 from .state import Box, ParticleModel, ParticleState, minimum_image
 

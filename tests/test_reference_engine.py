@@ -28,7 +28,8 @@ def _bed(*, model="hysteretic", speed=0.0, spin=0.0, lift=0.0, gravity=9.81, gam
         cfg["interactions"] = {"particle_particle": {"model": model}, "particle_wall": {"model": model}}
     return warpdem.Simulation.from_particles(
         cfg, positions=positions, diameters=diameters, species=species, device="cpu", overlap_tolerance=1e-4,
-        velocities=rng.uniform(-speed, speed, positions.shape), angular_velocities=rng.uniform(-spin, spin, positions.shape))
+        velocities=rng.uniform(-speed, speed, positions.shape),
+        angular_velocities=rng.uniform(-spin, spin, positions.shape))
 
 
 def _seam_contacts(contacts, position, width):

@@ -7,8 +7,9 @@ the benchmark cases use: the hysteretic and spring-dashpot normal laws and the C
 tangential law (``kernels.contact_laws``), gravity, the container's inertial force and the walls
 (``kernels.forces.body_and_wall_forces``), and the velocity-Verlet step of
 ``kernels.integrate`` (``kick_drift``, ``advance_clock``, ``kick``), launched in the order of
-``warpdem.integrator``. Not supported (ValueError): rolling resistance, statistics, settling.
-The pair history is float64 whatever the Simulation's ``precision.history``.
+``warpdem.integrator``. Refused (ValueError): rolling resistance and statistics; there is no
+settling either (``step`` runs the vibrated container). The pair and wall history are stored as
+float64 whatever the Simulation's ``precision.history``.
 
     ref = ReferenceEngine.from_simulation(sim)   # a copy of sim's model, state, walls and history
     ref.step(1000)                               # advances the copy only
@@ -54,6 +55,13 @@ def _copy_struct(cls, src):
         value = getattr(src, name)
         setattr(out, name, wp.clone(value) if isinstance(value, wp.array) else value)
     return out
+
+
+def _write_slots(target, slots, values):
+    """target[slots] = values for a whole per-slot device array, every other slot zero."""
+    flat = np.zeros(target.shape[0:1] + values.shape[1:], dtype=values.dtype)
+    flat[slots] = values
+    target.assign(flat)
 
 
 def default_capacity(radius: np.ndarray) -> int:
@@ -122,16 +130,17 @@ class ReferenceEngine:
         wall_table = allocate_table(sim.n, len(WALL_NAMES), dev)  # float64 history, copied from the engine's
         wall_view, index = sim.contacts.wall_view(), slot_index(sim.n, len(WALL_NAMES)).ravel()
         for name in ("normal_force", "overlap", "tangential_force", "sliding"):
-            target = getattr(wall_table, name)
-            values = np.zeros(target.shape[0:1] + wall_view[name].shape[2:], dtype=wall_view[name].dtype)
-            values[index] = wall_view[name].reshape(index.size, *wall_view[name].shape[2:])
-            target.assign(values)
+            values = wall_view[name]
+            _write_slots(getattr(wall_table, name), index, values.reshape(index.size, *values.shape[2:]))
         wall_table.count.assign(wall_view["count"])
+        drive, vib = Drive(), cfg.vibration  # the vibrated container, as the Simulation drives it
+        drive.amplitude, drive.omega, drive.phase, drive.ramp_time = vib.amplitude, vib.omega, vib.phase, vib.ramp_time
+        parts = sim.integrator  # the records the engine's step launches on
         return cls(model=_copy_struct(ParticleModel, sim.model), state=_copy_struct(ParticleState, sim.particle_state),
-                   walls=_copy_struct(Walls, sim._walls), wall_table=wall_table, pair_history=history,
-                   box=_copy_struct(Box, sim._box), pair_params=_copy_struct(InteractionParams, sim._pp),
-                   wall_params=_copy_struct(InteractionParams, sim._pw), drive=_copy_struct(Drive, sim._drive),
-                   gravity=wp.vec3d(sim._gravity), dt=float(sim.dt), clock=wp.clone(sim.clock),
+                   walls=_copy_struct(Walls, parts.walls), wall_table=wall_table, pair_history=history,
+                   box=_copy_struct(Box, parts.box), pair_params=_copy_struct(InteractionParams, parts.pair_params),
+                   wall_params=_copy_struct(InteractionParams, parts.wall_params), drive=drive,
+                   gravity=wp.vec3d(parts.gravity), dt=float(sim.dt), clock=wp.clone(sim.clock),
                    speed_limit=cfg.guard.speed_limit, penetration_limit=cfg.guard.penetration_limit,
                    check_interval=cfg.guard.check_interval, user_ids=sim.order.user_ids, capacity=capacity,
                    device=dev, use_graph=use_graph)
@@ -149,13 +158,11 @@ class ReferenceEngine:
         table.count.assign(counts.astype(np.int32))
         for name, values in (("partner", partners), ("normal_force", normal_force), ("overlap", overlap),
                              ("tangential_force", tangential_force), ("sliding", sliding)):
-            target = getattr(table, name)
-            flat = np.zeros(target.shape[0:1] + values.shape[1:], dtype=values.dtype)
-            flat[slot] = values
-            target.assign(flat)
+            _write_slots(getattr(table, name), slot, values)
 
     def _setup_grid(self):
-        """Hash grid in scaled coordinates: cells at least 2 r_max (padded) wide, a periodic edge a whole number of cells."""
+        """The hash grid, in scaled coordinates: cells at least 2 r_max (padded) wide [m], a periodic edge a
+        whole number of cells; ``query_radius`` in cells."""
         reach = 2.0 * float(self.model.radius.numpy().max()) * (1.0 + QUERY_PAD)
         lengths, periodic = np.array(self.box.lengths, dtype=float), np.array(self.box.periodic)
         dims, scale = [], []
@@ -168,7 +175,8 @@ class ReferenceEngine:
                 dims.append(max(1, int(math.ceil(L / reach))))
                 scale.append(1.0 / reach)
         # z (never periodic): enough cells for a layer, not the whole container height
-        dims.append(max(1, min(int(math.ceil(lengths[2] / reach)), int(math.ceil(2 * self.n / (dims[0] * dims[1]))) + 8)))
+        per_column = int(math.ceil(2 * self.n / (dims[0] * dims[1]))) + 8
+        dims.append(max(1, min(int(math.ceil(lengths[2] / reach)), per_column)))
         scale.append(1.0 / reach)
         self.grid_dims = tuple(dims)
         self.scale = wp.vec3d(*scale)
@@ -185,21 +193,21 @@ class ReferenceEngine:
 
     def _launch_step(self):
         """One velocity-Verlet step (the order of warpdem.integrator), reading one table and writing the other."""
-        dev, n, halt = self.device, self.n, self.halt
+        dev, n, halt, model, state = self.device, self.n, self.halt, self.model, self.particle_state
         old, new = self._tables[self._current], self._tables[1 - self._current]
-        wp.launch(ki.kick_drift, n, inputs=[self.model, self.particle_state, self.dt, self.drive, self.clock, self._no_stats,
-                                            halt], device=dev)
+        wp.launch(ki.kick_drift, n, inputs=[model, state, self.dt, self.drive, self.clock, self._no_stats, halt],
+                  device=dev)
         wp.launch(ki.advance_clock, 1, inputs=[self.clock, halt], device=dev)
         wp.launch(for_table(kf.body_and_wall_forces, self.wall_table), n, device=dev, inputs=[
-            self.model, self.particle_state, self.walls, self.wall_table, self.wall_params, self.drive, self.gravity, 0.0,
-            self.dt, self.dt, self.clock, self.penetration_limit, self.errors, self._no_stats, halt])
-        wp.launch(kr.grid_points, n, inputs=[self.particle_state.position, self.box, self.scale, self.points, halt], device=dev)
+            model, state, self.walls, self.wall_table, self.wall_params, self.drive, self.gravity, 0.0, self.dt,
+            self.dt, self.clock, self.penetration_limit, self.errors, self._no_stats, halt])
+        wp.launch(kr.grid_points, n, inputs=[state.position, self.box, self.scale, self.points, halt], device=dev)
         self.grid.build(self.points, 1.0)
         wp.launch(kr.reference_pair_forces, n, device=dev, inputs=[
-            self.grid.id, self.points, self.query_radius, self.model, self.particle_state, self.box, old, new,
-            self.pair_params, self.dt, halt])
-        wp.launch(ki.kick, n, inputs=[self.model, self.particle_state, self.dt, self.speed_limit, self.clock, self.errors,
-                                      halt], device=dev)
+            self.grid.id, self.points, self.query_radius, model, state, self.box, old, new, self.pair_params,
+            self.dt, halt])
+        wp.launch(ki.kick, n, inputs=[model, state, self.dt, self.speed_limit, self.clock, self.errors, halt],
+                  device=dev)
         self._current = 1 - self._current
 
     def _capture(self):
@@ -297,10 +305,9 @@ class ReferenceEngine:
     def state(self) -> dict[str, np.ndarray]:
         """Numpy copies in the user's order: ``position_unwrapped`` [m], ``velocity`` [m/s], ``angular_velocity``
         [rad/s], ``force`` [N], ``torque`` [N m]."""
-        out = {}
-        for key, array in (("position_unwrapped", self.particle_state.position), ("velocity", self.particle_state.velocity),
-                           ("angular_velocity", self.particle_state.angular_velocity), ("force", self.particle_state.force),
-                           ("torque", self.particle_state.torque)):
+        out, p = {}, self.particle_state
+        for key, array in (("position_unwrapped", p.position), ("velocity", p.velocity),
+                           ("angular_velocity", p.angular_velocity), ("force", p.force), ("torque", p.torque)):
             values = array.numpy()
             out[key] = np.empty_like(values)
             out[key][self.user_ids] = values
