@@ -29,7 +29,15 @@ its higher index; the next rebuild then looks for a pair's history in both rows
 
 import warp as wp
 
-from .contacts import ContactTable, contact_slot, copy_contact, copy_contact_reversed, reset_contact, table_kernel
+from .contacts import (
+    ContactTable,
+    contact_slot,
+    copy_contact,
+    copy_contact_reversed,
+    read_overlap,
+    reset_contact,
+    table_kernel,
+)
 from .state import Box
 
 
@@ -300,14 +308,29 @@ def copy_contact_rows(
     src: ContactTable, dst: ContactTable, rebuild: wp.array(dtype=wp.int32), rebuilds: wp.array(dtype=wp.int64),
     rehome: wp.array(dtype=wp.int32), halt: wp.array(dtype=wp.int32),
 ):
-    """dst row i := src row i; thread 0 clears the rebuild and rehome flags and counts the rebuild (not if halted)."""
+    """dst row i := src row i, its closed contacts first; thread 0 clears the rebuild and rehome flags
+    and counts the rebuild (not if halted).
+
+    Closed contacts (a history with S_prev > 0) go first, each group in its listed order: the
+    threads of a warp walk their rows in step, so a contact in slot k of one row makes the whole
+    warp take the contact-law branch at k. With the contacts in front, the warp takes it as often
+    as its row with the most contacts has contacts (5.1 times a warp, against 7.1 in listed order,
+    on a random bed of 2.45 closed contacts per row; docs/performance.md).
+    """
     if halted(halt):
         return
     i = wp.tid()
     n = src.count[i]
     dst.count[i] = n
+    front = wp.int32(0)
     for k in range(n):
-        copy_contact(src, contact_slot(src, i, k), dst, contact_slot(dst, i, k))
+        if read_overlap(src, contact_slot(src, i, k)) != wp.float64(0.0):
+            copy_contact(src, contact_slot(src, i, k), dst, contact_slot(dst, i, front))
+            front += 1
+    for k in range(n):
+        if read_overlap(src, contact_slot(src, i, k)) == wp.float64(0.0):
+            copy_contact(src, contact_slot(src, i, k), dst, contact_slot(dst, i, front))
+            front += 1
     if i == 0:
         rebuild[0] = 0
         rehome[0] = 0

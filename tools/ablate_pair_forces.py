@@ -19,7 +19,10 @@ Variants (each does less than the one before it):
 - ``gather_positions``: only the partner's index, position and radius (the distance test).
 - ``body_and_wall_forces``, ``kick_drift``, ``kick``: the rest of a step, for scale.
 
-Then, optionally (``--sorted``), the particles are put in spatial order
+The same after a rebuild of the neighbour list (a rebuild lists each row's closed contacts
+first, kernels.neighbors.copy_contact_rows; a bed at rest has not rebuilt since its contacts
+closed), with the warp-level branch counts of each state (``warp_branch_counts``). Then,
+optionally (``--sorted``), the particles are put in spatial order
 (``Simulation.sort_particles``) and every variant is timed again: the difference is what memory
 locality is worth to each part. Not a test: the numbers guide docs/performance.md.
 """
@@ -173,6 +176,28 @@ def ablate(sim, repeats):
     return out
 
 
+def warp_branch_counts(sim, width=32):
+    """How often a warp of ``width`` consecutive rows takes the pair kernel's contact branch.
+
+    Returns (loop iterations per warp, contact-branch passes per warp, the same if every row listed
+    its closed contacts first, closed contacts per row): the threads of a warp walk their rows in
+    step, so the branch runs at slot k if any row of the warp has a closed contact (S_prev > 0) at k.
+    """
+    t = sim.contacts.pair_view()
+    count, overlap = t["count"], t["overlap"]  # overlap: (rows, capacity)
+    listed = np.arange(overlap.shape[1])[None, :] < count[:, None]
+    closed = (overlap != 0) & listed
+    pad = -len(count) % width
+
+    def per_warp(a):
+        return np.pad(a, ((0, pad), (0, 0))).reshape(-1, width, a.shape[1])
+
+    per_row = closed.sum(axis=1)
+    return (float(per_warp(listed).any(axis=1).sum(axis=1).mean()),
+            float(per_warp(closed).any(axis=1).sum(axis=1).mean()),
+            float(np.pad(per_row, (0, pad)).reshape(-1, width).max(axis=1).mean()), float(per_row.mean()))
+
+
 def run_case(case, edge, device, settle, warmup, repeats, sorted_too):
     sim = build(case, edge, device, use_graph=True)
     if settle > 0:
@@ -185,11 +210,17 @@ def run_case(case, edge, device, settle, warmup, repeats, sorted_too):
               "list_row_max": int(rows.max()), "warp32_max_row_mean": float(
                   np.pad(rows, (0, -len(rows) % 32)).reshape(-1, 32).max(axis=1).mean()),
               "device": str(sim.device) + (f" ({sim.device.name})" if sim.device.is_cuda else ""),
+              "branch_counts": {"scrambled": warp_branch_counts(sim)},
               "us_per_launch": {"scrambled": ablate(sim, repeats)}}
+    # the rows as a rebuild leaves them once the contacts have closed (closed contacts first)
+    sim.neighbors.rebuild(sim.integrator.state.position)
+    result["branch_counts"]["scrambled, rebuilt"] = warp_branch_counts(sim)
+    result["us_per_launch"]["scrambled, rebuilt"] = ablate(sim, repeats)
     if sorted_too:
         sim.sort_particles()
         sim.step(10)  # a rebuild in the new order
         wp.synchronize_device(sim.device)
+        result["branch_counts"]["sorted"] = warp_branch_counts(sim)
         result["us_per_launch"]["sorted"] = ablate(sim, repeats)
     return result
 
@@ -198,10 +229,13 @@ def print_result(r):
     print(f"\n{r['case']}: {r['n']} particles, {r['contacts_per_particle']:.2f} contacts/particle, list rows "
           f"mean {r['list_row_mean']:.2f}, max {r['list_row_max']}, mean of the longest row per 32 "
           f"{r['warp32_max_row_mean']:.2f} ({r['device']})")
+    for order, (iters, passes, front, per_row) in r["branch_counts"].items():
+        print(f"{order}: per warp of 32 rows {iters:.2f} loop iterations, {passes:.2f} contact-branch passes "
+              f"({front:.2f} with closed contacts first; {per_row:.2f} closed contacts per row)")
     orders = list(r["us_per_launch"])
-    print(f"{'variant':22s}" + "".join(f"{o + ' us':>14s}" for o in orders))
+    print(f"{'variant':22s}" + "".join(f"{o + ' us':>22s}" for o in orders))
     for name in r["us_per_launch"][orders[0]]:
-        print(f"{name:22s}" + "".join(f"{r['us_per_launch'][o][name]:14.2f}" for o in orders))
+        print(f"{name:22s}" + "".join(f"{r['us_per_launch'][o][name]:22.2f}" for o in orders))
 
 
 def main(argv=None):
