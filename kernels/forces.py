@@ -1,7 +1,7 @@
 """Force kernels: body forces and walls first (they initialise force/torque), then pairs.
 
 Launch order per step: :func:`body_and_wall_forces` writes force and torque of every
-particle, :func:`pair_forces` then adds the pair contacts, one record per pair (i < j),
+particle, :func:`pair_forces` then adds the pair contacts, one record per pair (in the row that owns it),
 with equal and opposite forces applied through atomics.
 """
 

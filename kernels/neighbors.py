@@ -22,9 +22,14 @@ returns at once (:func:`halted`). The host sees the flag at the next error check
 table and finishes the halted step (``warpdem.integrator.Integrator``), so no force is ever
 computed from a truncated list.
 
-After the particles are reordered in memory (``warpdem.ordering``) a pair may sit in the row of
-its higher index; the next rebuild then looks for a pair's history in both rows
-(``rehome``) and turns it round (:func:`~warpdem.kernels.contacts.copy_contact_reversed`).
+Which row holds a pair (:func:`owns_pair`): the lower index's, until the particles are first
+reordered in memory (``warpdem.ordering``); from then on (``balanced``) the lower index's when
+i + j is even and the higher's when it is odd. In index order the first rule is the better one;
+in spatial order it gives the warps long rows (a particle's neighbours ahead in the sort order are
+not half of them: 9.05 against 7.58 slots in the longest row of each 32 on a sorted random bed,
+7.49 / 8.07 scrambled; docs/performance.md). After a reordering a pair may sit in the other row;
+the next rebuild then looks for a pair's history in both rows (``rehome``) and turns it round
+(:func:`~warpdem.kernels.contacts.copy_contact_reversed`).
 """
 
 import warp as wp
@@ -238,6 +243,16 @@ def image_needed(shift: int, periodic: wp.int32, p: wp.float32, radius: wp.float
     return needed
 
 
+@wp.func
+def owns_pair(i: wp.int32, j: wp.int32, balanced: wp.int32):
+    """Whether row i lists the pair (i, j), i != j: i < j, or with ``balanced`` i < j exactly when
+    i + j is even (each particle then lists about half its neighbours, whatever its index)."""
+    lower = i < j
+    if balanced != 0:
+        return lower == ((i + j) % 2 == 0)
+    return lower
+
+
 @table_kernel("old", "fresh")
 @wp.kernel
 def build_neighbor_list(
@@ -250,9 +265,11 @@ def build_neighbor_list(
     old: ContactTable,
     fresh: ContactTable,
     rehome: wp.array(dtype=wp.int32),
+    balanced: wp.array(dtype=wp.int32),
     halt: wp.array(dtype=wp.int32),
 ):
-    """List every j > i with |x_i - x_j| < r_i + r_j + skin (periodic images included).
+    """List every j that row i owns (:func:`owns_pair`) with |x_i - x_j| < r_i + r_j + skin
+    (periodic images included).
 
     Visits the buckets of the cells overlapping the query sphere (radius r_i + r_max + skin)
     around the particle and around its images p_i - s L on periodic axes where the sphere
@@ -268,6 +285,7 @@ def build_neighbor_list(
     cap = fresh.capacity
     w = grid.width
     both_rows = rehome[0]
+    by_parity = balanced[0]
     found = wp.int32(0)
     for sx in range(-1, 2):
         if not image_needed(sx, box.periodic[0], p[0], query_radius, Lx):
@@ -288,7 +306,7 @@ def build_neighbor_list(
                         b = bucket_of(grid, cx, cy, cz)
                         for m in range(grid.start[b], grid.end[b]):
                             j = grid.order[m]
-                            if j <= i:
+                            if j == i or not owns_pair(i, j, by_parity):
                                 continue
                             cutoff = ri + wp.float32(radius[j]) + skin
                             if wp.length(q - points[j]) < cutoff:

@@ -23,13 +23,14 @@ def _flags(device):
     return f
 
 
-def build_list(x, r, lengths, periodic, skin, device, capacity=200):
+def build_list(x, r, lengths, periodic, skin, device, capacity=200, balanced=False):
     box = Box()
     box.lengths = wp.vec3d(*lengths)
     box.periodic = wp.vec3i(int(periodic[0]), int(periodic[1]), 0)
     radius = wp.array(r, dtype=wp.float64, device=device)
     errors = _flags(device)
     nl = NeighborList(radius, box, skin=skin, contacts=Contacts(len(r), capacity, device), device=device)
+    nl.balanced.fill_(int(balanced))
     pos = wp.array(x, dtype=wp.vec3d, device=device)
     nl.update(pos)
     return nl, pos, errors
@@ -46,8 +47,11 @@ def brute_force(x, r, lengths, periodic, skin):
     return {(int(a), int(b)) for a, b in zip(i, j)}
 
 
+@pytest.mark.parametrize("balanced", [False, True])
 @pytest.mark.parametrize("periodic", [(False, False), (True, False), (True, True)])
-def test_list_equals_brute_force(periodic, rng, device):
+def test_list_equals_brute_force(periodic, balanced, rng, device):
+    """Every pair within the cutoff is listed once, in the row that owns it: the lower index's, or
+    (``balanced``, after a spatial reordering) the lower's when i + j is even, else the higher's."""
     lengths = (2.0e-3, 1.6e-3, 2.0e-3)
     n = 800
     r = rng.uniform(0.5, 1.5, n) * 0.5 * D / 1.5  # size ratio 3
@@ -58,11 +62,18 @@ def test_list_equals_brute_force(periodic, rng, device):
         if periodic[axis]:
             x[:, axis] += lengths[axis] * rng.integers(-2, 3, n)
     skin = 0.2 * r.min() * 2
-    nl, _, errors = build_list(x, r, lengths, periodic, skin, device)
+    nl, _, errors = build_list(x, r, lengths, periodic, skin, device, balanced=balanced)
     listed = {tuple(p) for p in nl.pairs().tolist()}
     expected = brute_force(x, r, lengths, periodic, skin)
     assert len(expected) > 300, "the test must exercise many pairs"
     assert listed == expected
+    assert len(nl.pairs()) == len(expected)  # none listed twice
+    view = nl.contacts.pair_view()
+    used = np.arange(nl.capacity)[None, :] < view["count"][:, None]
+    rows, partners = np.nonzero(used)[0], view["partner"][used]
+    owner_is_lower = rows < partners
+    expected_owner = ((rows + partners) % 2 == 0) if balanced else np.ones(len(rows), bool)
+    np.testing.assert_array_equal(owner_is_lower, expected_owner)
     assert errors.raised.numpy().sum() == 0
 
 

@@ -68,7 +68,8 @@ def test_reordered_run_follows_the_plain_run(shuffle):
     reorderings, positions agree to 1e-9 d and every open contact carries the same history. The spatial
     sort runs every 50 steps; ``shuffle`` also puts the particles in a random device order every 50
     steps, so that most pairs sit in the row of their higher index at the next rebuild and must be
-    found in their partner's row and turned round."""
+    found in their partner's row and turned round. Each reordering is followed by a rebuild, so the
+    reordered run rebuilds more often (measured: 120 rebuilds against 79)."""
     rng = np.random.default_rng(1)
     moved, plain = _agitated_bed(sort_interval=50), _agitated_bed(sort_interval=0)
     reversed_pairs = compared = sliding = 0
@@ -88,7 +89,8 @@ def test_reordered_run_follows_the_plain_run(shuffle):
         compared += len(hb)
     assert moved.order.sorts >= 60
     assert not shuffle or reversed_pairs > 100, reversed_pairs  # measured: 219
-    assert moved.neighbor_rebuilds == plain.neighbor_rebuilds > 20
+    assert plain.neighbor_rebuilds > 20
+    assert moved.neighbor_rebuilds >= moved.order.sorts  # a reordering is followed by a rebuild
     assert compared > 100 and sliding > 20, (compared, sliding)  # measured: 141 and 113
     a, b = moved.state(), plain.state()
     assert np.abs(a["position_unwrapped"] - b["position_unwrapped"]).max() < 1e-9 * D

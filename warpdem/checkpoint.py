@@ -44,8 +44,8 @@ CHECKPOINT_FORMAT = 4
 
 
 #: Arrays newer than some checkpoints of the same format: absent ones start at zero (a statistics
-#: accumulator; the neighbour list's rehome flag, off in every run before spatial reordering).
-ADDED_LATER = ("stats_work_slide", "nl_rehome")
+#: accumulator; the neighbour list's rehome and balanced flags, off in every run before spatial reordering).
+ADDED_LATER = ("stats_work_slide", "nl_rehome", "nl_balanced")
 
 
 log = logging.getLogger(__name__)

@@ -145,7 +145,7 @@ class Contacts:
     """The pair table (with a scratch twin for rebuilds) and the wall table of N particles.
 
     Args:
-        n: particles; capacity: pair slots per particle (partners j > i);
+        n: particles; capacity: pair slots per particle (the partners its row owns);
         pair_rolling / wall_rolling: hold rolling-moment history (rolling resistance on);
         precision: storage of the history in all three tables, "float64" or "float32".
     """

@@ -4,8 +4,9 @@ Broadphase: a cell list sorted by bucket (``kernels/neighbors.py``: keys, a stab
 bucket ranges), preallocated; every rebuild is kernels only, so it can run inside a CUDA graph's
 conditional node.
 
-A half list: row i holds the partners j > i within r_i + r_j + skin at the last build, in the
-pair table of :mod:`warpdem.contacts`, each slot carrying that pair's contact history.
+A half list: each pair within r_i + r_j + skin at the last build is listed once, in the row of
+its lower index (after the first spatial reordering: by index parity, ``kernels.neighbors.owns_pair``),
+in the pair table of :mod:`warpdem.contacts`, each slot carrying that pair's contact history.
 Rebuilds are decided on the device (some particle moved more than skin/2 relative to the mean
 displacement) and run under ``wp.capture_if``, so a captured step replays without host
 synchronisation.
@@ -114,6 +115,8 @@ class NeighborList:
         self.rebuilds = wp.zeros(1, dtype=wp.int64, device=device)
         #: 1 after the particles were reordered: the next rebuild looks for a pair's history in both rows
         self.rehome = wp.zeros(1, dtype=wp.int32, device=device)
+        #: 1 once the particles were reordered: pairs are owned by index parity (kernels.neighbors.owns_pair)
+        self.balanced = wp.zeros(1, dtype=wp.int32, device=device)
         #: overflow flags of the last rebuild (kernels.neighbors HALTED, NEEDED_SLOTS)
         self.halt = wp.zeros(2, dtype=wp.int32, device=device)
         self.growths = []  # (table, old size, new size, rebuilds before it) of every growth, in order
@@ -150,7 +153,7 @@ class NeighborList:
     def arrays(self) -> dict:
         """The list's own state a checkpoint must hold (reference positions, rebuild bookkeeping)."""
         return {"nl_reference": self.reference, "nl_rebuild_flag": self.rebuild_flag, "nl_rebuilds": self.rebuilds,
-                "nl_rehome": self.rehome}
+                "nl_rehome": self.rehome, "nl_balanced": self.balanced}
 
     def rebuild_count(self) -> int:
         """Completed rebuilds (host read)."""
@@ -176,11 +179,14 @@ class NeighborList:
 
     def permuted(self, perm: wp.array, gather):
         """The particles were reordered (new s = old perm[s]): carry the reference positions along and
-        let the next rebuild find pairs stored the other way round."""
+        rebuild at the next step, finding pairs stored the other way round, with rows balanced by parity
+        from now on (the permuted rows would keep the old order's ownership until the next rebuild)."""
         moved = wp.empty_like(self.reference)
         wp.launch(gather, self.n, inputs=[self.reference, perm, moved], device=self.device)
         wp.copy(self.reference, moved)
         self.rehome.fill_(1)
+        self.balanced.fill_(1)
+        self.rebuild_flag.fill_(1)
 
     def update(self, position: wp.array):
         """Flag a rebuild if needed (on the device) and run it conditionally."""
@@ -213,7 +219,7 @@ class NeighborList:
             self.n,
             inputs=[
                 self.grid, self.points, self.radius, self.max_radius, self.skin, self.box,
-                self.contacts.pairs, self.contacts.scratch, self.rehome, self.halt,
+                self.contacts.pairs, self.contacts.scratch, self.rehome, self.balanced, self.halt,
             ],
             device=self.device,
         )
