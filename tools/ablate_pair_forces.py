@@ -213,12 +213,14 @@ def run_case(case, edge, device, settle, warmup, repeats, sorted_too):
               "branch_counts": {"scrambled": warp_branch_counts(sim)},
               "us_per_launch": {"scrambled": ablate(sim, repeats)}}
     # the rows as a rebuild leaves them once the contacts have closed (closed contacts first)
-    sim.neighbors.rebuild(sim.integrator.state.position)
+    sim.neighbors.request_rebuild()
+    sim.step(1)
+    wp.synchronize_device(sim.device)
     result["branch_counts"]["scrambled, rebuilt"] = warp_branch_counts(sim)
     result["us_per_launch"]["scrambled, rebuilt"] = ablate(sim, repeats)
     if sorted_too:
         sim.sort_particles()
-        sim.step(10)  # a rebuild in the new order
+        sim.step(1)  # a reordering is followed by a rebuild in the new order
         wp.synchronize_device(sim.device)
         result["branch_counts"]["sorted"] = warp_branch_counts(sim)
         result["us_per_launch"]["sorted"] = ablate(sim, repeats)

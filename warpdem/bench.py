@@ -7,7 +7,8 @@
 Protocol per case and variant: build the lattice layer, settle it for ``--settle`` seconds
 with the container at rest (settling drag on), so that every particle rests on its
 neighbours, then switch the vibration on, run ``--warmup`` steps (compilation, graph
-capture) and time ``--steps`` steps. That window (the first ~2% of the cycle at the
+capture) and one step with a neighbour-list rebuild (rows as a vibrated layer's rebuilds leave
+them: closed contacts first), and time ``--steps`` steps. That window (the first ~2% of the cycle at the
 default sizes) is the layer pressed on the floor with all its contacts closed: the most
 expensive state of a cycle. ``--cycles C`` then also times C whole drive cycles in
 ``--chunks`` pieces per cycle (flight, impact, rebuilds included) and reports each piece.
@@ -265,6 +266,10 @@ def measure(case, edge, device, warmup, steps, variant="graph", settle=2.0e-3, c
     if settle > 0:
         sim.settle(settle, damping_rate=3000.0)
     sim.step(warmup)
+    # A vibrated layer rebuilds its list every few dozen steps; a bed at rest has not rebuilt since
+    # its contacts closed. One rebuild puts its rows as a rebuild leaves them (closed contacts first).
+    sim.neighbors.request_rebuild()
+    sim.step(1)
     engine = sim
     if variant == "reference":
         engine = ReferenceEngine.from_simulation(sim)

@@ -186,6 +186,10 @@ class NeighborList:
         wp.copy(self.reference, moved)
         self.rehome.fill_(1)
         self.balanced.fill_(1)
+        self.request_rebuild()
+
+    def request_rebuild(self):
+        """Rebuild at the next update (in the next step), whatever the displacements."""
         self.rebuild_flag.fill_(1)
 
     def update(self, position: wp.array):
