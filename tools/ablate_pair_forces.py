@@ -180,7 +180,8 @@ def warp_branch_counts(sim, width=32):
     """How often a warp of ``width`` consecutive rows takes the pair kernel's contact branch.
 
     Returns (loop iterations per warp, contact-branch passes per warp, the same if every row listed
-    its closed contacts first, closed contacts per row): the threads of a warp walk their rows in
+    its closed contacts first, closed contacts per row, and the loop iterations per warp if the
+    same pairs were owned by the lower index / by parity): the threads of a warp walk their rows in
     step, so the branch runs at slot k if any row of the warp has a closed contact (S_prev > 0) at k.
     """
     t = sim.contacts.pair_view()
@@ -192,10 +193,19 @@ def warp_branch_counts(sim, width=32):
     def per_warp(a):
         return np.pad(a, ((0, pad), (0, 0))).reshape(-1, width, a.shape[1])
 
+    def longest_per_warp(per_row):
+        return float(np.pad(per_row, (0, pad)).reshape(-1, width).max(axis=1).mean())
+
     per_row = closed.sum(axis=1)
+    # the same pairs in the same device order under each ownership rule (kernels.neighbors.owns_pair)
+    rows = np.nonzero(listed)[0]
+    partners = t["partner"][listed].astype(np.int64)
+    lo, hi = np.minimum(rows, partners), np.maximum(rows, partners)
+    by_lower = np.bincount(lo, minlength=len(count))
+    by_parity = np.bincount(np.where((lo + hi) % 2 == 0, lo, hi), minlength=len(count))
     return (float(per_warp(listed).any(axis=1).sum(axis=1).mean()),
             float(per_warp(closed).any(axis=1).sum(axis=1).mean()),
-            float(np.pad(per_row, (0, pad)).reshape(-1, width).max(axis=1).mean()), float(per_row.mean()))
+            longest_per_warp(per_row), float(per_row.mean()), longest_per_warp(by_lower), longest_per_warp(by_parity))
 
 
 def run_case(case, edge, device, settle, warmup, repeats, sorted_too):
@@ -231,9 +241,10 @@ def print_result(r):
     print(f"\n{r['case']}: {r['n']} particles, {r['contacts_per_particle']:.2f} contacts/particle, list rows "
           f"mean {r['list_row_mean']:.2f}, max {r['list_row_max']}, mean of the longest row per 32 "
           f"{r['warp32_max_row_mean']:.2f} ({r['device']})")
-    for order, (iters, passes, front, per_row) in r["branch_counts"].items():
+    for order, (iters, passes, front, per_row, lower, parity) in r["branch_counts"].items():
         print(f"{order}: per warp of 32 rows {iters:.2f} loop iterations, {passes:.2f} contact-branch passes "
-              f"({front:.2f} with closed contacts first; {per_row:.2f} closed contacts per row)")
+              f"({front:.2f} with closed contacts first; {per_row:.2f} closed contacts per row); rows owned by "
+              f"the lower index would give {lower:.2f} loop iterations, by parity {parity:.2f}")
     orders = list(r["us_per_launch"])
     print(f"{'variant':22s}" + "".join(f"{o + ' us':>22s}" for o in orders))
     for name in r["us_per_launch"][orders[0]]:
