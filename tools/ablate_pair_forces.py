@@ -17,6 +17,9 @@ Variants (each does less than the one before it):
 - ``gather_all``: no contact law; reads everything the real kernel reads of each listed partner
   (position, velocity, angular velocity, radius, stiffness, mass) and of its history slot.
 - ``gather_positions``: only the partner's index, position and radius (the distance test).
+- ``gather_all_packed``: ``gather_all`` with the partner's data packed in two records, (x, y, z, r)
+  in 32 B and (v, w, K, m) in 64 B (two and four float64 sectors), instead of seven arrays: what
+  packing the partner reads would gain.
 - ``body_and_wall_forces``, ``kick_drift``, ``kick``: the rest of a step, for scale.
 
 The same after a rebuild of the neighbour list (a rebuild lists each row's closed contacts
@@ -121,7 +124,31 @@ def _variants(table_struct):
 
         return variant
 
+    vec8d = wp.types.vector(length=8, dtype=wp.float64)
+
+    @wp.kernel(module="unique")
+    def gather_all_packed(model: ParticleModel, state: ParticleState, box: Box, contacts: table_struct,
+                          params: InteractionParams, dt: wp.float64, where: wp.array(dtype=wp.vec4d),
+                          motion: wp.array(dtype=vec8d)):
+        """``gather_all`` from packed partner records: (x, y, z, r) in 32 B and (v, w, K, m) in 64 B."""
+        i = wp.tid()
+        xi = state.position[i]
+        ri = model.radius[i]
+        acc = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
+        for k in range(contacts.count[i]):
+            slot = contact_slot(contacts, i, k)
+            j = contacts.partner[slot]
+            pj = where[j]
+            dx = minimum_image(xi - wp.vec3d(pj[0], pj[1], pj[2]), box)
+            S = ri + pj[3] - wp.length(dx)
+            acc = acc + S * dx
+            mj = motion[j]
+            acc = acc + wp.vec3d(mj[0] + mj[3], mj[1] + mj[4], mj[2] + mj[5]) + read_tangential_force(contacts, slot)
+            acc = acc + (mj[6] + mj[7] + read_normal_force(contacts, slot) + read_overlap(contacts, slot)) * dx
+        state.force[i] = acc
+
     return {
+        "gather_all_packed": (gather_all_packed, vec8d),
         "no_partner_atomics": contact_variant(False, True),
         "no_atomics": contact_variant(False, False),
         "gather_all": gather_variant(True),
@@ -161,8 +188,16 @@ def ablate(sim, repeats):
     out["pair_forces"] = _time(lambda: wp.launch(real, n, inputs=[*args, zero, stats, it.neighbors.halt],
                                                  device=device), repeats, device)
     for name, kernel in _variants(struct).items():
-        out[name] = _time(lambda kernel=kernel: wp.launch(kernel, n, inputs=[*args, zero], device=device),
-                          repeats, device)
+        extra = []
+        if isinstance(kernel, tuple):  # the packed gather: its records, made here on the host
+            kernel, vec8d = kernel
+            x, r = it.state.position.numpy(), it.model.radius.numpy()
+            v, w = it.state.velocity.numpy(), it.state.angular_velocity.numpy()
+            k_, m = it.model.stiffness.numpy(), it.model.mass.numpy()
+            extra = [wp.array(np.column_stack([x, r]), dtype=wp.vec4d, device=device),
+                     wp.array(np.column_stack([v, w, k_, m]), dtype=vec8d, device=device)]
+        out[name] = _time(lambda kernel=kernel, extra=extra: wp.launch(kernel, n, inputs=[*args, zero, *extra],
+                                                                        device=device), repeats, device)
     walls = for_table(kf.body_and_wall_forces, sim.contacts.walls)
     out["body_and_wall_forces"] = _time(lambda: wp.launch(walls, n, inputs=[
         it.model, it.state, it.walls, sim.contacts.walls, it.wall_params, sim._drive, it.gravity,  # noqa: SLF001
