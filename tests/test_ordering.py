@@ -6,6 +6,7 @@ import pytest
 from scipy.spatial import cKDTree
 
 import warpdem
+from warpdem.bench import build
 from warpdem.checkpoint import load_checkpoint, save_checkpoint
 
 from util import D, config
@@ -55,11 +56,44 @@ def test_sorting_puts_spatial_neighbours_together():
     assert gap_user > 0.25 * sim.n and gap_sorted < 0.4 * gap_user, (gap_sorted, gap_user)
 
 
-def _listed_reversed(sim):
-    """Listed pairs stored in the row of their higher device index."""
+def _owner_is_row(rows, partners, balanced):
+    """Whether each listed pair sits in the row that owns it (kernels.neighbors.owns_pair)."""
+    lower = rows < partners
+    return lower == ((rows + partners) % 2 == 0) if balanced else lower
+
+
+def _listed(sim):
+    """(rows, partners, closed) of every listed slot, row by row in slot order (device numbering)."""
     view = sim.contacts.pair_view()
     listed = np.arange(sim.neighbors.capacity)[None, :] < view["count"][:, None]
-    return int((view["partner"][listed] < np.nonzero(listed)[0]).sum())
+    return np.nonzero(listed)[0], view["partner"][listed].astype(np.int64), view["overlap"][listed] != 0
+
+
+def _listed_reversed(sim):
+    """Listed pairs stored in the row of the partner that does not own them (after a reordering,
+    until the rebuild that follows it)."""
+    rows, partners, _ = _listed(sim)
+    return int((~_owner_is_row(rows, partners, int(sim.neighbors.balanced.numpy()[0]))).sum())
+
+
+def test_a_reordering_rebuilds_into_balanced_rows_with_closed_contacts_first():
+    """A reordering forces one rebuild at the next step; from then on each pair sits in the row its
+    index parity gives it, and every row lists its closed contacts before its other partners."""
+    sim = build("mixed", 0.002, "cpu")  # a random bed at rest, about 5 closed contacts a particle
+    sim.step(20)
+    rows, partners, _ = _listed(sim)
+    assert _owner_is_row(rows, partners, False).all()
+    sim.adopt_order(np.random.default_rng(3).permutation(sim.n))
+    assert _listed_reversed(sim) > 0.3 * len(rows)  # the permuted rows keep their pairs, about half in the wrong row
+    before = sim.neighbor_rebuilds
+    sim.step(1)
+    assert sim.neighbor_rebuilds == before + 1
+    rows, partners, closed = _listed(sim)
+    assert _owner_is_row(rows, partners, True).all() and _listed_reversed(sim) == 0
+    assert closed.sum() > 2 * sim.n
+    for r in np.unique(rows):  # closed contacts first: no closed slot after an open one in a row
+        c = closed[rows == r]
+        assert not (np.diff(c.astype(int)) > 0).any(), r
 
 
 @pytest.mark.parametrize("shuffle", [False, True])
@@ -67,8 +101,8 @@ def test_reordered_run_follows_the_plain_run(shuffle):
     """Reordering changes only the order of floating-point sums: over 3,000 steps with rebuilds between
     reorderings, positions agree to 1e-9 d and every open contact carries the same history. The spatial
     sort runs every 50 steps; ``shuffle`` also puts the particles in a random device order every 50
-    steps, so that most pairs sit in the row of their higher index at the next rebuild and must be
-    found in their partner's row and turned round. Each reordering is followed by a rebuild, so the
+    steps, so that about half the pairs sit in the wrong row at the next rebuild and must be found
+    in their partner's row and turned round. Each reordering is followed by a rebuild, so the
     reordered run rebuilds more often (measured: 120 rebuilds against 79)."""
     rng = np.random.default_rng(1)
     moved, plain = _agitated_bed(sort_interval=50), _agitated_bed(sort_interval=0)
@@ -88,7 +122,7 @@ def test_reordered_run_follows_the_plain_run(shuffle):
             sliding += int(np.linalg.norm(ft) > 0.3 * fn)
         compared += len(hb)
     assert moved.order.sorts >= 60
-    assert not shuffle or reversed_pairs > 100, reversed_pairs  # measured: 219
+    assert not shuffle or reversed_pairs > 100, reversed_pairs  # measured: 232
     assert plain.neighbor_rebuilds > 20
     assert moved.neighbor_rebuilds >= moved.order.sorts  # a reordering is followed by a rebuild
     assert compared > 100 and sliding > 20, (compared, sliding)  # measured: 141 and 113
@@ -112,17 +146,19 @@ def test_sorted_statistics_are_in_the_users_order():
     np.testing.assert_allclose(a.dissipated_work, b.dissipated_work, rtol=0, atol=1e-6 * np.abs(b.dissipated_work).max())
 
 
-def test_sorted_checkpoint_resumes_bitwise(tmp_path):
-    """A checkpoint holds the device order; a fresh simulation adopts it and resumes bit for bit."""
+@pytest.mark.parametrize("at", [775, 800])
+def test_sorted_checkpoint_resumes_bitwise(tmp_path, at):
+    """A checkpoint holds the device order; a fresh simulation adopts it and resumes bit for bit, also
+    when saved just after a sort (at 800: the rebuild, rehome and balanced flags still pending)."""
     whole = _agitated_bed(50)
     whole.step(1500)
     first = _agitated_bed(50)
-    first.step(775)
+    first.step(at)
     save_checkpoint(first, tmp_path / "sorted.npz")
     resumed = _agitated_bed(50)
     load_checkpoint(resumed, tmp_path / "sorted.npz")
     np.testing.assert_array_equal(resumed.order.user_ids, first.order.user_ids)
-    resumed.step(725)
+    resumed.step(1500 - at)
     for key in ("position_unwrapped", "velocity", "angular_velocity", "force"):
         np.testing.assert_array_equal(resumed.state()[key], whole.state()[key])
 

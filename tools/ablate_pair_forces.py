@@ -174,8 +174,26 @@ def _time(launch, repeats, device):
     return wp.get_event_elapsed_time(start, end) * 1e3 / repeats  # ms -> us
 
 
+def _saved(sim):
+    """Copies of what the variants overwrite: force, torque and both contact tables' history."""
+    it = sim.integrator
+    arrays = [it.state.force, it.state.torque]
+    for table in (sim.contacts.pairs, sim.contacts.walls):
+        arrays += [table.normal_force, table.overlap, table.tangential_force, table.sliding, table.rolling_torque]
+    return [(a, wp.clone(a)) for a in arrays]
+
+
 def ablate(sim, repeats):
-    """{variant: us per launch} on ``sim``'s current (frozen) state."""
+    """{variant: us per launch} on ``sim``'s current (frozen) state, which is restored afterwards (so
+    the run can go on)."""
+    saved = _saved(sim)
+    out = _ablate(sim, repeats)
+    for array, copy in saved:
+        wp.copy(array, copy)
+    return out
+
+
+def _ablate(sim, repeats):
     it = sim.integrator
     device, n = sim.device, sim.n
     table = sim.contacts.pairs
@@ -201,7 +219,8 @@ def ablate(sim, repeats):
     walls = for_table(kf.body_and_wall_forces, sim.contacts.walls)
     out["body_and_wall_forces"] = _time(lambda: wp.launch(walls, n, inputs=[
         it.model, it.state, it.walls, sim.contacts.walls, it.wall_params, sim._drive, it.gravity,  # noqa: SLF001
-        0.0, it.dt, zero, it.clock, it.penetration_limit, it.errors, stats, it.neighbors.halt]), repeats, device)
+        0.0, it.dt, zero, it.clock, it.penetration_limit, it.errors, stats, it.neighbors.halt], device=device),
+        repeats, device)
     out["kick_drift"] = _time(lambda: wp.launch(ki.kick_drift, n, inputs=[
         it.model, it.state, 0.0, sim._drive, it.clock, stats, it.neighbors.halt], device=device),  # noqa: SLF001
         repeats, device)

@@ -39,12 +39,15 @@ from .stats import INTERVAL_FIELDS
 #: Version of the checkpoint layout. 1: before versions were recorded (same arrays, loads);
 #: 2: "format" in the metadata; 3: contact tables slot-major ("contact_layout"), older ones are
 #: reordered on loading; 4: arrays in the device order of spatial reordering, with ``particle_ids``
-#: (older ones are in the user's order).
-CHECKPOINT_FORMAT = 4
+#: (older ones are in the user's order); 5: pair rows owned by index parity after a reordering
+#: (``nl_balanced``): a warpdem that reads at most format 4 would own them by the lower index and
+#: lose the history of the others at its next rebuild, so it must refuse these.
+CHECKPOINT_FORMAT = 5
 
 
-#: Arrays newer than some checkpoints of the same format: absent ones start at zero (a statistics
-#: accumulator; the neighbour list's rehome and balanced flags, off in every run before spatial reordering).
+#: Arrays newer than some checkpoints: absent ones start at zero (a statistics accumulator; the
+#: neighbour list's rehome flag, off in every run before spatial reordering; its balanced flag,
+#: off in every checkpoint before format 5, whose writers owned every pair by the lower index).
 ADDED_LATER = ("stats_work_slide", "nl_rehome", "nl_balanced")
 
 

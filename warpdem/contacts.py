@@ -188,7 +188,8 @@ class Contacts:
     def permute(self, perm: wp.array, inverse: wp.array):
         """The particles moved from device index perm[s] to s (``inverse``: the new index of each old
         one): rows move with their particle, partners are renumbered, every buffer is kept (captured
-        graphs stay valid). A pair may then sit in the row of its higher index until the next rebuild."""
+        graphs stay valid). A pair may then sit in the row that does not own it (kernels.neighbors.owns_pair) until the
+        next rebuild."""
         for table, scratch, pair_rows in ((self.pairs, self.scratch, 1),
                                           (self.walls, self._table(len(WALL_NAMES), bool(self.walls.rolling)), 0)):
             for name in held_fields(scratch):  # unused slots come out zero: the device state stays reproducible
