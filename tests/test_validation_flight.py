@@ -8,8 +8,8 @@ layers deep (N = 7 as in the paper), poured into a periodic cell 6 diameters wid
 container.
 
 Stiffness: E = 1e6 Pa instead of the paper's 1e8 (K_l = E d = 160 N/m, t_c = 3.4e-5 s, dt =
-t_c/50 = 6.8e-7 s, 24,465 steps a cycle instead of 244,653), so that the two runs (13 periods)
-take about two minutes of CPU (121 s measured on a 2-core CPU). A linear spring's dynamics depend on the stiffness only through t_c / T
+t_c/50 = 6.8e-7 s, 24,465 steps a cycle instead of 244,653), so that the two runs (15 periods)
+take about two minutes of CPU (121 s measured for 13 periods on a 2-core CPU). A linear spring's dynamics depend on the stiffness only through t_c / T
 (here 2e-3). The take-off from rest does not move measurably with it: 0.0873, 0.0875 and 0.0825
 periods at E = 1e6, 1e7 and 1e8 (Gamma 2, e = 0.5; ball 0.0833). The take-off after a landing
 does: it lags the ball by 0.041-0.066 periods at E = 1e6, 0.026-0.040 at 1e7 and 0.009-0.019 at 1e8
@@ -41,8 +41,11 @@ pytestmark = pytest.mark.slow
 FREQUENCY = 60.0          # [Hz]
 YOUNGS_MODULUS = 1e6      # [Pa], see the module docstring
 RESTITUTION = 0.5
-CYCLES = {3.0: 7.0, 4.2: 6.0}      # run length [periods] at each Gamma
-TRANSIENT = {3.0: 4.0, 4.2: 2.0}   # [periods] discarded before the flights are compared
+CYCLES = {3.0: 7.0, 4.2: 8.0}      # run length [periods] at each Gamma
+# [periods] discarded before the flights are compared. At 4.2 the alternation grows over the first
+# periods: between successive flights after 2 T it was 0.17-0.49 T, after 4 T 0.26-0.51 T, in four
+# packings (seeds 1-4 of flight_scan.gas, 2026-12-17); a 2 T transient left a 0.17 T step in one.
+TRANSIENT = {3.0: 4.0, 4.2: 4.0}
 
 
 @pytest.fixture(scope="module")
