@@ -56,7 +56,8 @@ from warpdem.kernels.stats import ContactStats  # noqa: E402
 
 
 def _variants(table_struct):
-    """The stripped-down kernels for tables of ``table_struct`` (closures: one module each)."""
+    """The stripped-down kernels for tables of ``table_struct`` (closures: one module each):
+    ({name: contact variant}, {name: gather variant}, the packed motion record's type)."""
 
     def contact_variant(partner_atomics: bool, own_atomic: bool):
         @wp.kernel(module="unique")
@@ -102,10 +103,16 @@ def _variants(table_struct):
 
         return variant
 
-    def gather_variant(everything: bool):
+    vec8d = wp.types.vector(length=8, dtype=wp.float64)
+
+    def gather_variant(everything: bool, packed: bool):
+        """Reads of each listed partner only; ``packed``: from (x, y, z, r) in 32 B and (v, w, K, m)
+        in 64 B (``where``, ``motion``; the unpacked variants ignore them) instead of seven arrays."""
+
         @wp.kernel(module="unique")
         def variant(model: ParticleModel, state: ParticleState, box: Box, contacts: table_struct,
-                    params: InteractionParams, dt: wp.float64):
+                    params: InteractionParams, dt: wp.float64, where: wp.array(dtype=wp.vec4d),
+                    motion: wp.array(dtype=vec8d)):
             i = wp.tid()
             xi = state.position[i]
             ri = model.radius[i]
@@ -113,47 +120,34 @@ def _variants(table_struct):
             for k in range(contacts.count[i]):
                 slot = contact_slot(contacts, i, k)
                 j = contacts.partner[slot]
-                dx = minimum_image(xi - state.position[j], box)
-                S = ri + model.radius[j] - wp.length(dx)
-                acc = acc + S * dx
+                xj = state.position[j]
+                rj = wp.float64(0.0)
+                if wp.static(packed):
+                    pj = where[j]
+                    xj = wp.vec3d(pj[0], pj[1], pj[2])
+                    rj = pj[3]
+                else:
+                    rj = model.radius[j]
+                dx = minimum_image(xi - xj, box)
+                acc = acc + (ri + rj - wp.length(dx)) * dx
                 if wp.static(everything):
-                    acc = acc + state.velocity[j] + state.angular_velocity[j] + read_tangential_force(contacts, slot)
-                    acc = acc + (model.stiffness[j] + model.mass[j] + read_normal_force(contacts, slot)
-                                 + read_overlap(contacts, slot)) * dx
+                    history = read_normal_force(contacts, slot) + read_overlap(contacts, slot)
+                    acc = acc + read_tangential_force(contacts, slot)
+                    if wp.static(packed):
+                        mj = motion[j]
+                        acc = acc + wp.vec3d(mj[0] + mj[3], mj[1] + mj[4], mj[2] + mj[5])
+                        acc = acc + (mj[6] + mj[7] + history) * dx
+                    else:
+                        acc = acc + state.velocity[j] + state.angular_velocity[j]
+                        acc = acc + (model.stiffness[j] + model.mass[j] + history) * dx
             state.force[i] = acc  # a store, so that nothing is optimised away
 
         return variant
 
-    vec8d = wp.types.vector(length=8, dtype=wp.float64)
-
-    @wp.kernel(module="unique")
-    def gather_all_packed(model: ParticleModel, state: ParticleState, box: Box, contacts: table_struct,
-                          params: InteractionParams, dt: wp.float64, where: wp.array(dtype=wp.vec4d),
-                          motion: wp.array(dtype=vec8d)):
-        """``gather_all`` from packed partner records: (x, y, z, r) in 32 B and (v, w, K, m) in 64 B."""
-        i = wp.tid()
-        xi = state.position[i]
-        ri = model.radius[i]
-        acc = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
-        for k in range(contacts.count[i]):
-            slot = contact_slot(contacts, i, k)
-            j = contacts.partner[slot]
-            pj = where[j]
-            dx = minimum_image(xi - wp.vec3d(pj[0], pj[1], pj[2]), box)
-            S = ri + pj[3] - wp.length(dx)
-            acc = acc + S * dx
-            mj = motion[j]
-            acc = acc + wp.vec3d(mj[0] + mj[3], mj[1] + mj[4], mj[2] + mj[5]) + read_tangential_force(contacts, slot)
-            acc = acc + (mj[6] + mj[7] + read_normal_force(contacts, slot) + read_overlap(contacts, slot)) * dx
-        state.force[i] = acc
-
-    return {
-        "gather_all_packed": (gather_all_packed, vec8d),
-        "no_partner_atomics": contact_variant(False, True),
-        "no_atomics": contact_variant(False, False),
-        "gather_all": gather_variant(True),
-        "gather_positions": gather_variant(False),
-    }
+    gathers = {"gather_all": gather_variant(True, False), "gather_all_packed": gather_variant(True, True),
+               "gather_positions": gather_variant(False, False)}
+    return {"no_partner_atomics": contact_variant(False, True), "no_atomics": contact_variant(False, False)}, \
+        gathers, vec8d
 
 
 def _time(launch, repeats, device):
@@ -205,17 +199,18 @@ def _ablate(sim, repeats):
     real = for_table(kf.pair_forces, table)
     out["pair_forces"] = _time(lambda: wp.launch(real, n, inputs=[*args, zero, stats, it.neighbors.halt],
                                                  device=device), repeats, device)
-    for name, kernel in _variants(struct).items():
-        extra = []
-        if isinstance(kernel, tuple):  # the packed gather: its records, made here on the host
-            kernel, vec8d = kernel
-            x, r = it.state.position.numpy(), it.model.radius.numpy()
-            v, w = it.state.velocity.numpy(), it.state.angular_velocity.numpy()
-            k_, m = it.model.stiffness.numpy(), it.model.mass.numpy()
-            extra = [wp.array(np.column_stack([x, r]), dtype=wp.vec4d, device=device),
-                     wp.array(np.column_stack([v, w, k_, m]), dtype=vec8d, device=device)]
-        out[name] = _time(lambda kernel=kernel, extra=extra: wp.launch(kernel, n, inputs=[*args, zero, *extra],
-                                                                        device=device), repeats, device)
+    contact_variants, gathers, vec8d = _variants(struct)
+    for name, kernel in contact_variants.items():
+        out[name] = _time(lambda kernel=kernel: wp.launch(kernel, n, inputs=[*args, zero], device=device),
+                          repeats, device)
+    x, r = it.state.position.numpy(), it.model.radius.numpy()  # the packed partner records, made on the host
+    v, w = it.state.velocity.numpy(), it.state.angular_velocity.numpy()
+    packed = [wp.array(np.column_stack([x, r]), dtype=wp.vec4d, device=device),
+              wp.array(np.column_stack([v, w, it.model.stiffness.numpy(), it.model.mass.numpy()]), dtype=vec8d,
+                       device=device)]
+    for name, kernel in gathers.items():
+        out[name] = _time(lambda kernel=kernel: wp.launch(kernel, n, inputs=[*args, zero, *packed], device=device),
+                          repeats, device)
     walls = for_table(kf.body_and_wall_forces, sim.contacts.walls)
     out["body_and_wall_forces"] = _time(lambda: wp.launch(walls, n, inputs=[
         it.model, it.state, it.walls, sim.contacts.walls, it.wall_params, sim._drive, it.gravity,  # noqa: SLF001
