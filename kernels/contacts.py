@@ -3,8 +3,8 @@
 A table holds ``capacity`` slots for each of N rows (particles). For particle pairs a row lists
 partners (one record per pair, in the row that owns it: kernels.neighbors.owns_pair; after a
 spatial reordering, and until the next rebuild, a pair may sit in the other row: the force
-kernels do not mind); for walls the slot index within a row is the wall id
-(kernels.ids.Wall) and ``partner`` is unused. Every kernel reaches a slot through
+kernels do not mind); for walls the slot index within a row is the column of one wall the box has
+(``warpdem.contacts.Contacts.wall_ids``: absent walls take no slot) and ``partner`` is unused. Every kernel reaches a slot through
 :func:`contact_slot`, reads and writes the history through the ``read_*`` / ``write_*``
 functions below, and copies or clears it through :func:`copy_contact` and
 :func:`reset_contact`, so that the layout (slot-major, ``k * rows + row``), the fields and their

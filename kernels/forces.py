@@ -179,8 +179,6 @@ def body_and_wall_forces(
     x = state.position[i]
     for wall in range(wall_contacts.capacity):
         slot = contact_slot(wall_contacts, i, wall)
-        if walls.enabled[wall] == 0:
-            continue
         n = walls.normal[wall]
         S = r - wp.dot(x - walls.point[wall], n)
         vc = v + wp.cross(w, -r * n) - walls.velocity[wall]

@@ -41,12 +41,12 @@ class Box:
 
 @wp.struct
 class Walls:
-    """The six planes, indexed by kernels.ids.Wall (floor, lid, x = 0, x = Lx, y = 0, y = Ly)."""
+    """The planes the box has (``Box.present_walls``: floor, then lid and side walls where present, in
+    kernels.ids.Wall order), one per column of the wall contact table; absent walls take no slot."""
 
     point: wp.array(dtype=wp.vec3d)  # a point on the plane [m]
     normal: wp.array(dtype=wp.vec3d)  # unit normal into the box
     velocity: wp.array(dtype=wp.vec3d)  # plane velocity in the simulation frame [m/s]
-    enabled: wp.array(dtype=wp.int32)
 
 
 @wp.func

@@ -53,3 +53,48 @@ def test_time_is_float64_step_count():
     assert sim.steps == 12345 and sim.time == 12345 * sim.dt
     assert int(sim.clock.numpy()[0]) == 12345
     assert math.isclose(sim.dt, sim.config.time.dt_fraction * sim.contact_time)
+
+
+def test_absent_walls_take_no_slots_and_change_nothing():
+    """A sphere pressed into the floor and the y = 0 wall, sliding along x: in a closed box (six wall
+    columns) and in one periodic along x (four: floor, lid, y = 0, y = Ly) it moves bitwise alike,
+    the absent walls' columns read zero, and they take no device memory."""
+    from warpdem.contacts import table_bytes
+    from warpdem.kernels.ids import Wall
+
+    squeeze = 0.5 * D * (1.0 - 2e-3)  # centre 0.2% of a radius inside both planes
+    sims = []
+    for periodic in ((False, False), (True, False)):
+        cfg = warpdem.SimulationConfig.from_mapping(config((6 * D, 6 * D, 6 * D), gravity=9.81, periodic=periodic))
+        sim = warpdem.Simulation.from_particles(cfg, positions=[[3 * D, squeeze, squeeze]], diameters=[D],
+                                                velocities=[[0.02, 0.0, 0.0]], overlap_tolerance=0.01, device="cpu")
+        sim.step(10)  # still pressed into both planes
+        sims.append(sim)
+    closed, open_x = sims
+    assert closed.contacts.wall_ids == tuple(Wall)
+    assert open_x.contacts.wall_ids == (Wall.FLOOR, Wall.LID, Wall.Y_LOW, Wall.Y_HIGH)
+    assert open_x.contacts.walls.capacity == 4
+    a, b = closed.state(), open_x.state()
+    for key in ("position_unwrapped", "velocity", "angular_velocity", "force"):
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    view = open_x.contacts.wall_view()
+    assert view["overlap"].shape == (1, 6)
+    touching = {w for w in Wall if view["overlap"][0, w] > 0}
+    assert touching == {Wall.FLOOR, Wall.Y_LOW}, touching
+    for name, values in closed.contacts.wall_view().items():
+        np.testing.assert_array_equal(values, view[name], err_msg=name)
+    floor, side = closed.wall_forces()["floor"], closed.wall_forces()["y_low"]
+    assert floor[2] < 0 and side[1] < 0, "the sphere pushes the floor down and the y = 0 wall outwards"
+    for name, force in open_x.wall_forces().items():
+        np.testing.assert_array_equal(force, closed.wall_forces()[name], err_msg=name)
+    two_slots = table_bytes(1, 2, precision=closed.contacts.precision) - table_bytes(1, 0, precision=closed.contacts.precision)
+    assert closed.memory_bytes() - open_x.memory_bytes() == two_slots
+    assert closed.floor_contacts() == open_x.floor_contacts() == 1
+    with pytest.raises(ValueError, match="no x_low wall"):
+        open_x.contacts.wall_column(Wall.X_LOW)
+    for sim in sims:
+        sim.step(390)  # released from both planes, rolling and sliding along x
+    a, b = closed.state(), open_x.state()
+    assert a["velocity"][0, 1] > 0 and a["velocity"][0, 2] > 0, "bounced off the floor and the y = 0 wall"
+    for key in ("position_unwrapped", "velocity", "angular_velocity", "force"):
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)

@@ -9,6 +9,7 @@ import pytest
 import warpdem
 from warpdem.checkpoint import CHECKPOINT_FORMAT, CheckpointError, read_meta
 from warpdem.contacts import convert_layout
+from warpdem.kernels.ids import WALL_NAMES
 from warpdem.driver import Run
 from warpdem.h5md import Trajectory
 
@@ -78,10 +79,19 @@ def test_in_memory_run_equals_the_folder_run(tmp_path, two_cases):
         np.testing.assert_allclose(traj.positions[len(a.frames.step) - 1], a.frames.positions[-1], atol=2e-9)
 
 
+def _six_wall_columns(values, n, walls):
+    """A slot-major wall-table array of the columns ``walls`` (names) as the six columns of formats <= 5."""
+    full = np.zeros((len(WALL_NAMES), n, *values.shape[1:]), dtype=values.dtype)
+    full[[WALL_NAMES.index(w) for w in walls]] = values.reshape(len(walls), n, *values.shape[1:])
+    return full.reshape(len(WALL_NAMES) * n, *values.shape[1:])
+
+
 def test_checkpoint_of_the_older_driver_format_resumes(tmp_path):
-    """A checkpoint of format 1 (fixed driver keys, row-major contact tables) resumes as the current one does."""
-    Run(warpdem.SimulationConfig.from_mapping(mapping(cycles=0.15)), tmp_path / "new", device="cpu",
-        quiet=True).execute()
+    """A checkpoint of format 1 (fixed driver keys, row-major contact tables, six wall columns of which the
+    periodic box has one) resumes as the current one does."""
+    settled = mapping(cycles=0.05)
+    settled["time"]["settle_time"] = 0.001  # the layer rests on the floor: its wall history is not empty
+    Run(warpdem.SimulationConfig.from_mapping(settled), tmp_path / "new", device="cpu", quiet=True).execute()
     shutil.copytree(tmp_path / "new", tmp_path / "old")
     ckpt = tmp_path / "old" / "checkpoint.npz"
     with np.load(ckpt) as data:
@@ -90,10 +100,15 @@ def test_checkpoint_of_the_older_driver_format_resumes(tmp_path):
     ops = meta["extra"]["operations"]
     meta.pop("format")  # checkpoint format 1 had no version
     meta.pop("contact_layout")  # ... and row-major contact tables
+    walls = meta.pop("walls")  # ... with all six wall columns
+    assert walls == ["floor"], "the quickstart cell is periodic without a lid: one wall column"
     n = len(arrays["pair_count"])
     for name, values in arrays.items():
+        if name.startswith("wall_") and not name.endswith("_count") and len(values) == n:
+            values = _six_wall_columns(values, n, walls)
         if name.startswith(("pair_", "wall_")) and not name.endswith("_count") and len(values) % n == 0:
             arrays[name] = convert_layout(values, n, len(values) // n, "slot-major", "row-major")
+    assert arrays["wall_overlap"].shape == (6 * n,) and (arrays["wall_overlap"] > 0).any(), "spheres on the floor"
     meta["extra"] = {"segments": meta["extra"]["segments"], "observables": ops["observables"]["series"],
                      "detector": ops["landing"]["detector"]}
     arrays["meta"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)

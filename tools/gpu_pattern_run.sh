@@ -7,6 +7,7 @@
 # The run is stopped with SIGINT at LIMIT seconds (warpdem keeps the last checkpoint; the frames
 # after it are redone on resume). RUN_ARGS go to `warpdem run`, e.g.
 # RUN_ARGS="--set output.checkpoint_every_cycles=2" (a run cut short then loses at most 2 cycles).
+# ANALYZE=0 skips the analysis and the height fields (a call that a resume will finish).
 set -uo pipefail
 export PYTHONPATH=$PWD${PYTHONPATH:+:$PYTHONPATH} PYTHONUNBUFFERED=1
 OUT=${OUT:-/tmp/out}; mkdir -p "$OUT"
@@ -18,8 +19,10 @@ else
 fi
 tail -5 "$R/run_stdout.txt"
 cp "$run/log.txt" "$run/config.yaml" "$R/" 2>/dev/null
-python3 -m warpdem analyze "$run" 2>&1 | tail -3
-cp -r "$run/analysis" "$R/" 2>/dev/null
-python3 tools/export_heightfields.py "$run" "$R/heightfields.npz" 2>&1 | tail -1
+if [ "${ANALYZE:-1}" = 1 ]; then  # ANALYZE=0: run only (a first call that a resume will finish)
+  python3 -m warpdem analyze "$run" 2>&1 | tail -3
+  cp -r "$run/analysis" "$R/" 2>/dev/null
+  python3 tools/export_heightfields.py "$run" "$R/heightfields.npz" 2>&1 | tail -1
+fi
 tar czf "$OUT/$name.tar.gz" -C "$OUT" "$name" && rm -rf "$R"
 ls -la "$OUT"

@@ -26,11 +26,12 @@ CPU_PARTICLE_STEPS_PER_S = 3.0e6
 
 
 def state_bytes(n: int, capacity: int, pair_rolling: bool = False, wall_rolling: bool = False,
-                precision: str = "float64") -> int:
+                precision: str = "float64", *, walls: int = len(WALL_NAMES)) -> int:
     """Device bytes of n particles' state and contact tables (pair capacity ``capacity``), without the cell list.
 
     ``pair_rolling`` / ``wall_rolling``: the tables hold rolling-moment history too; ``precision``:
-    the storage of the history ("float64" or "float32", config ``precision.history``).
+    the storage of the history ("float64" or "float32", config ``precision.history``); ``walls``:
+    how many walls the box has (``Box.present_walls``), one wall-table slot each.
     """
     state = 24 * 5  # position, velocity, angular velocity, force, torque (vec3d)
     model = 8 * 6 + 4  # radius, mass, inverse mass and inertia, two stiffnesses (float64), species (int32)
@@ -38,7 +39,7 @@ def state_bytes(n: int, capacity: int, pair_rolling: bool = False, wall_rolling:
     order = 4  # the user's index of each device index (int32)
     per_particle = state + model + neighbor_list + order
     return (n * per_particle + 2 * table_bytes(n, capacity, pair_rolling, precision)
-            + table_bytes(n, len(WALL_NAMES), wall_rolling, precision))
+            + table_bytes(n, walls, wall_rolling, precision))
 
 
 @dataclass(frozen=True)
@@ -98,7 +99,8 @@ def estimate(config) -> Estimate:
     capacity = config.neighbors.capacity or estimate_capacity(np.asarray(sizes), skin)
     check_table_size(n, capacity)
     memory = state_bytes(n, capacity, config.particle_particle.has_rolling_resistance,
-                         config.particle_wall.has_rolling_resistance, config.precision.history)
+                         config.particle_wall.has_rolling_resistance, config.precision.history,
+                         walls=len(config.box.present_walls()))
     return Estimate(n, sizes, counts, t_c, dt, skin, capacity, memory, run_steps(config, dt),
                     config.neighbors.capacity or INITIAL_CAPACITY)
 

@@ -33,6 +33,7 @@ from .config import PrecisionConfig, physics_hash
 from .contacts import LAYOUT as CONTACT_LAYOUT
 from .contacts import convert_layout
 from .errors import WarpdemError
+from .kernels.ids import WALL_NAMES
 from .stats import INTERVAL_FIELDS
 
 
@@ -41,8 +42,10 @@ from .stats import INTERVAL_FIELDS
 #: reordered on loading; 4: arrays in the device order of spatial reordering, with ``particle_ids``
 #: (older ones are in the user's order); 5: pair rows owned by index parity after a reordering
 #: (``nl_balanced``): a warpdem that reads at most format 4 would own them by the lower index and
-#: lose the history of the others at its next rebuild, so it must refuse these.
-CHECKPOINT_FORMAT = 5
+#: lose the history of the others at its next rebuild, so it must refuse these; 6: the wall table
+#: holds only the walls the box has (``walls``: their names, the table's columns), older ones hold all
+#: six and their absent walls' columns (never in contact) are dropped on loading.
+CHECKPOINT_FORMAT = 6
 
 
 #: Arrays newer than some checkpoints: absent ones start at zero (a statistics accumulator; the
@@ -78,6 +81,7 @@ def save_checkpoint(sim, path, *, extra: dict | None = None) -> Path:
         "format": CHECKPOINT_FORMAT, "contact_layout": CONTACT_LAYOUT, "pair_capacity": sim.contacts.capacity,
         "step": sim.steps, "time": sim.time, "dt": sim.dt, "n": sim.n,
         "physics_hash": physics_hash(sim.config), "history_precision": sim.contacts.precision,
+        "walls": [WALL_NAMES[w] for w in sim.contacts.wall_ids],
         "warpdem": __version__, "warp": wp.__version__,
         "statistics": None if sim.statistics is None else sim.statistics.state_dict(),
         "extra": extra or {},
@@ -112,6 +116,12 @@ def read_meta(path) -> dict:
     return meta
 
 
+def _wall_columns(values: np.ndarray, n: int, stored: int, columns: list[int], layout: str) -> np.ndarray:
+    """The ``columns`` of a flat wall-table array of ``stored`` columns, as a slot-major array of len(columns)."""
+    values = convert_layout(values, n, stored, layout)  # slot-major: column k is values[k n:(k + 1) n]
+    return values.reshape(stored, n, *values.shape[1:])[columns].reshape(len(columns) * n, *values.shape[1:])
+
+
 def history_precision(meta: dict) -> str:
     """The storage precision of a checkpoint's contact history (float64 before it was recorded)."""
     return meta.get("history_precision", "float64")
@@ -144,6 +154,11 @@ def load_checkpoint(sim, path, *, convert_precision: bool = False) -> dict:
     if meta["n"] != sim.n:
         raise CheckpointError(f"checkpoint {path} holds {meta['n']} particles, the simulation {sim.n}")
     layout = meta.get("contact_layout", "row-major")  # formats 1 and 2 were row-major
+    walls = [WALL_NAMES[w] for w in sim.contacts.wall_ids]
+    stored_walls = meta.get("walls", list(WALL_NAMES))  # before format 6: all six columns
+    if not set(walls) <= set(stored_walls):
+        raise CheckpointError(f"checkpoint {path} has the walls {stored_walls}, this simulation {walls}")
+    columns = [stored_walls.index(w) for w in walls]
     try:
         with np.load(path) as data:
             if "pair_partner" in data and sim.n and data["pair_partner"].shape[0] != sim.n * sim.contacts.capacity:
@@ -161,13 +176,16 @@ def load_checkpoint(sim, path, *, convert_precision: bool = False) -> dict:
                         arr.zero_()  # newer than the checkpoint: starts from zero
                         continue
                     raise CheckpointError(f"checkpoint {path} lacks '{name}' (statistics on now but off then?)")
-                values = data[name]
+                values, source = data[name], layout
+                if (name.startswith("wall_") and columns != list(range(len(stored_walls)))
+                        and name != "wall_count" and values.shape[0] == sim.n * len(stored_walls)):
+                    values, source = _wall_columns(values, sim.n, len(stored_walls), columns, layout), CONTACT_LAYOUT
                 if values.shape != tuple(arr.shape) + tuple(getattr(arr.dtype, "_shape_", ())):
                     raise CheckpointError(f"checkpoint {path}: '{name}' has shape {values.shape}, "
                                           f"the simulation's is {arr.shape}")
                 if name.startswith(("pair_", "wall_")) and name not in ("pair_count", "wall_count"):
                     table = sim.contacts.pairs if name.startswith("pair_") else sim.contacts.walls
-                    values = convert_layout(values, table.rows, table.capacity, layout)
+                    values = convert_layout(values, table.rows, table.capacity, source)
                 # (a converted history is cast here: float64 to float32 rounds to nearest, the reverse is exact)
                 arr.assign(wp.array(values, dtype=arr.dtype, device=sim.device))
     except _DAMAGED as exc:

@@ -19,7 +19,7 @@ import numpy as np
 import warp as wp
 
 from .kernels.contacts import STORAGE, TABLE_STRUCTS, for_table, gather_rows
-from .kernels.ids import WALL_NAMES
+from .kernels.ids import WALL_NAMES, Wall
 
 
 #: Storage precisions of the history (config ``precision.history``).
@@ -141,22 +141,47 @@ def host_view(table) -> dict[str, np.ndarray]:
     return view
 
 
+def expand_wall_view(view: dict[str, np.ndarray], wall_ids) -> dict[str, np.ndarray]:
+    """A wall table's host view (columns = ``wall_ids``) spread over all six walls in WALL_NAMES order:
+    the columns of absent walls are zero (never in contact)."""
+    out = {"count": view["count"]}
+    columns = list(wall_ids)
+    for name, values in view.items():
+        if name != "count":
+            full = np.zeros((values.shape[0], len(WALL_NAMES), *values.shape[2:]), dtype=values.dtype)
+            full[:, columns] = values
+            out[name] = full
+    return out
+
+
 class Contacts:
     """The pair table (with a scratch twin for rebuilds) and the wall table of N particles.
 
     Args:
         n: particles; capacity: pair slots per particle (the partners its row owns);
+        walls: the walls the box has (``Box.present_walls``), one wall-table column each, in this
+            order (default: all six); absent walls take no memory;
         pair_rolling / wall_rolling: hold rolling-moment history (rolling resistance on);
         precision: storage of the history in all three tables, "float64" or "float32".
     """
 
-    def __init__(self, n: int, capacity: int, device, *, pair_rolling: bool = False, wall_rolling: bool = False,
-                 precision: str = "float64"):
+    def __init__(self, n: int, capacity: int, device, *, walls=tuple(Wall), pair_rolling: bool = False,
+                 wall_rolling: bool = False, precision: str = "float64"):
         self.n, self.capacity, self.device = int(n), int(capacity), device
         self.precision = _checked(precision)
+        self.wall_ids = tuple(Wall(w) for w in walls)
+        if not self.wall_ids or list(self.wall_ids) != sorted(set(self.wall_ids)):
+            raise ValueError(f"walls {self.wall_ids}: one or more distinct walls in Wall order")
         self.pairs = self._table(capacity, pair_rolling)
         self.scratch = self._table(capacity, pair_rolling)  # the rebuild writes here first
-        self.walls = self._table(len(WALL_NAMES), wall_rolling)
+        self.walls = self._table(len(self.wall_ids), wall_rolling)
+
+    def wall_column(self, wall: Wall) -> int:
+        """The wall table's column of ``wall`` (ValueError if the box has no such wall)."""
+        if wall not in self.wall_ids:
+            raise ValueError(f"the box has no {Wall(wall).name.lower()} wall (walls: "
+                             f"{', '.join(w.name.lower() for w in self.wall_ids)})")
+        return self.wall_ids.index(wall)
 
     def _table(self, capacity: int, rolling: bool):
         return allocate_table(self.n, capacity, self.device, rolling, self.precision)
@@ -191,7 +216,7 @@ class Contacts:
         graphs stay valid). A pair may then sit in the row that does not own it (kernels.neighbors.owns_pair) until the
         next rebuild."""
         for table, scratch, pair_rows in ((self.pairs, self.scratch, 1),
-                                          (self.walls, self._table(len(WALL_NAMES), bool(self.walls.rolling)), 0)):
+                                          (self.walls, self._table(len(self.wall_ids), bool(self.walls.rolling)), 0)):
             for name in held_fields(scratch):  # unused slots come out zero: the device state stays reproducible
                 getattr(scratch, name).zero_()
             wp.launch(for_table(gather_rows, table), self.n, inputs=[table, perm, inverse, pair_rows, scratch], device=self.device)
@@ -205,11 +230,11 @@ class Contacts:
     def nbytes(self) -> int:
         """Device bytes of the three tables."""
         return (2 * table_bytes(self.n, self.capacity, bool(self.pairs.rolling), self.precision)
-                + table_bytes(self.n, len(WALL_NAMES), bool(self.walls.rolling), self.precision))
+                + table_bytes(self.n, len(self.wall_ids), bool(self.walls.rolling), self.precision))
 
     def pair_view(self) -> dict[str, np.ndarray]:
         return host_view(self.pairs)
 
     def wall_view(self) -> dict[str, np.ndarray]:
-        """Wall history per particle and wall (columns in WALL_NAMES order)."""
-        return host_view(self.walls)
+        """Wall history per particle and wall, all six columns in WALL_NAMES order (absent walls: zero)."""
+        return expand_wall_view(host_view(self.walls), self.wall_ids)

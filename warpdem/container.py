@@ -40,6 +40,11 @@ class Box:
         )
         return points, normals, enabled
 
+    def present_walls(self) -> tuple[Wall, ...]:
+        """The walls the box has (floor always; lid if ``lid``; side walls of the non-periodic axes), in
+        Wall order: the columns of the wall contact table (``warpdem.contacts.Contacts.wall_ids``)."""
+        return tuple(Wall(k) for k in np.flatnonzero(self.wall_planes()[2]))
+
 
 @dataclass(frozen=True)
 class Vibration:

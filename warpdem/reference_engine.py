@@ -34,7 +34,6 @@ from .kernels.contact_laws import InteractionParams
 from .kernels.contacts import for_table
 from .kernels.drive import Drive
 from .kernels.errors import ErrorFlags
-from .kernels.ids import WALL_NAMES
 from .kernels.neighbors import HALTED, NEEDED_SLOTS
 from .kernels.state import Box, ParticleModel, ParticleState, Walls
 from .stats import disabled_stats
@@ -127,8 +126,9 @@ class ReferenceEngine:
         history = _full_pair_history(sim.contacts.pair_view())
         if capacity is None:
             capacity = max(default_capacity(sim.model.radius.numpy()), int(history[0].max(initial=0)))
-        wall_table = allocate_table(sim.n, len(WALL_NAMES), dev)  # float64 history, copied from the engine's
-        wall_view, index = sim.contacts.wall_view(), slot_index(sim.n, len(WALL_NAMES)).ravel()
+        walls = len(sim.contacts.wall_ids)  # the walls the box has, the engine's columns
+        wall_table = allocate_table(sim.n, walls, dev)  # float64 history, copied from the engine's
+        wall_view, index = host_view(sim.contacts.walls), slot_index(sim.n, walls).ravel()
         for name in ("normal_force", "overlap", "tangential_force", "sliding"):
             values = wall_view[name]
             _write_slots(getattr(wall_table, name), index, values.reshape(index.size, *values.shape[2:]))
@@ -295,7 +295,7 @@ class ReferenceEngine:
         per_particle = 24 * 5 + 8 * 6 + 4 + 24  # state, model, scaled points
         cells = self.grid_dims[0] * self.grid_dims[1] * self.grid_dims[2]
         grid = 8 * cells + 16 * self.n  # cell starts and ends; point cells and ids (the sort's scratch not counted)
-        return (self.n * per_particle + 2 * table_bytes(self.n, self.capacity) + table_bytes(self.n, len(WALL_NAMES))
+        return (self.n * per_particle + 2 * table_bytes(self.n, self.capacity) + table_bytes(self.n, self.wall_table.capacity)
                 + grid)
 
     def contact_view(self) -> dict[str, np.ndarray]:

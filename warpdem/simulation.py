@@ -186,12 +186,12 @@ class Simulation:
         box.periodic = wp.vec3i(int(cfg.box.periodic[0]), int(cfg.box.periodic[1]), 0)
         self._box = box
 
-        points, normals, enabled = cfg.box.wall_planes()
+        points, normals, _ = cfg.box.wall_planes()
+        present = list(cfg.box.present_walls())  # one wall-table column each; absent walls take no slot
         walls = Walls()
-        walls.point = wp.array(points, dtype=wp.vec3d, device=dev)
-        walls.normal = wp.array(normals, dtype=wp.vec3d, device=dev)
-        walls.velocity = wp.zeros(len(WALL_NAMES), dtype=wp.vec3d, device=dev)
-        walls.enabled = wp.array(enabled, dtype=wp.int32, device=dev)
+        walls.point = wp.array(points[present], dtype=wp.vec3d, device=dev)
+        walls.normal = wp.array(normals[present], dtype=wp.vec3d, device=dev)
+        walls.velocity = wp.zeros(len(present), dtype=wp.vec3d, device=dev)
         self._walls = walls
         self._wall_normals = normals
 
@@ -229,7 +229,7 @@ class Simulation:
         errors.value = wp.zeros(kerr.NUM_ERROR_CODES, dtype=wp.float64, device=dev)
         self._errors = errors
 
-        self.contacts = Contacts(n, capacity, dev, pair_rolling=cfg.particle_particle.has_rolling_resistance,
+        self.contacts = Contacts(n, capacity, dev, walls=cfg.box.present_walls(), pair_rolling=cfg.particle_particle.has_rolling_resistance,
                                  wall_rolling=cfg.particle_wall.has_rolling_resistance,
                                  precision=cfg.precision.history)
         self.neighbors = NeighborList(model.radius, box, skin=self.skin, contacts=self.contacts, device=dev)
@@ -523,7 +523,7 @@ class Simulation:
             self._floor_count = wp.zeros(1, dtype=wp.int32, device=self.device)
         self._floor_count.zero_()
         wp.launch(for_table(kstats.count_wall_contacts, self.contacts.walls), self.n, device=self.device,
-                  inputs=[self.contacts.walls, int(Wall.FLOOR), self._floor_count])
+                  inputs=[self.contacts.walls, self.contacts.wall_column(Wall.FLOOR), self._floor_count])
         return int(self._floor_count.numpy()[0])
 
     def stored_elastic_energy(self) -> float:
@@ -534,7 +534,8 @@ class Simulation:
         """Device memory held by the particle state, contact tables and cell list [bytes]."""
         cfg = self.config
         return state_bytes(self.n, self.neighbors.capacity, cfg.particle_particle.has_rolling_resistance,
-                           cfg.particle_wall.has_rolling_resistance, cfg.precision.history) + self.neighbors.grid_bytes()
+                           cfg.particle_wall.has_rolling_resistance, cfg.precision.history,
+                           walls=len(self.contacts.wall_ids)) + self.neighbors.grid_bytes()
 
     def __repr__(self):
         return (f"Simulation(n={self.n}, device={self.device}, dt={self.dt:.3g} s, steps={self._step}, "
