@@ -1,6 +1,10 @@
 """Contact history tables: the one home of their layout and of their storage precision.
 
-A table holds ``capacity`` slots for each of N rows (particles). For particle pairs a row lists
+A table holds ``capacity`` slots for each of N rows (particles) in its main block, slot-major, and
+a spill pool of ``spill_capacity`` slots shared by the rows that are longer: slot k >= capacity of
+row i lies at ``spill_start[i] + k - capacity`` in the pool (:func:`contact_slot`; the neighbour
+list reserves a row's spill slots when it builds the row). So one long row does not size every
+row (a random bed of 4.5 partners a row has rows of 12-21). For particle pairs a row lists
 partners (one record per pair, in the row that owns it: kernels.neighbors.owns_pair; after a
 spatial reordering, and until the next rebuild, a pair may sit in the other row: the force
 kernels do not mind); for walls the slot index within a row is the column of one wall the box has
@@ -30,9 +34,11 @@ def _table_struct(scalar, vector, name: str):
     class Table:
         """Contacts with history, ``capacity`` slots per row (see the module docstring)."""
 
-        capacity: wp.int32
+        capacity: wp.int32  # slots per row in the main block
         rows: wp.int32  # N
+        spill_capacity: wp.int32  # slots in the spill pool (0: none)
         count: wp.array(dtype=wp.int32)  # (N,) used slots per row
+        spill_start: wp.array(dtype=wp.int32)  # (N,) first pool slot of a row longer than capacity ((1,) if no pool)
         partner: wp.array(dtype=wp.int32)  # partner index of a pair slot
         normal_force: wp.array(dtype=scalar)  # previous normal force F_prev [N]
         overlap: wp.array(dtype=scalar)  # previous overlap S_prev [m]; 0 = not in contact
@@ -115,11 +121,13 @@ def _store(a: wp.array(dtype=wp.vec3f), i: wp.int32, value: wp.vec3d):
 def contact_slot(table: ContactTable, row: wp.int32, k: wp.int32):
     """Address of slot k of a row: the only place that knows the layout.
 
-    Slot-major (``k * rows + row``): at each k the threads of neighbouring particles read
-    neighbouring addresses, so the accesses of a warp coalesce (row-major strided them by the
-    capacity).
+    Main block slot-major (``k * rows + row``): at each k the threads of neighbouring particles
+    read neighbouring addresses, so the accesses of a warp coalesce (row-major strided them by the
+    capacity). Slots k >= capacity: the row's run in the spill pool, after the main block.
     """
-    return k * table.rows + row
+    if k < table.capacity:
+        return k * table.rows + row
+    return table.rows * table.capacity + table.spill_start[row] + (k - table.capacity)
 
 
 # ---------------------------------------------------------------- the history, in float64
@@ -208,11 +216,14 @@ def gather_rows(src: ContactTable, perm: wp.array(dtype=wp.int32), inverse: wp.a
 
     ``pair_rows``: a pair table, whose used slots are copied and whose partners are renumbered
     (partner p becomes inverse[p]); else a wall table, whose every slot (one per wall) is copied.
+    A row's spill run keeps its place in the pool (its start moves with the row).
     """
     s = wp.tid()
     r = perm[s]
     n = src.count[r]
     dst.count[s] = n
+    if src.spill_capacity > 0:
+        dst.spill_start[s] = src.spill_start[r]
     slots = src.capacity
     if pair_rows != 0:
         slots = n
@@ -221,3 +232,18 @@ def gather_rows(src: ContactTable, perm: wp.array(dtype=wp.int32), inverse: wp.a
         copy_contact(src, contact_slot(src, r, k), dst, d)
         if pair_rows != 0:
             dst.partner[d] = inverse[src.partner[contact_slot(src, r, k)]]
+
+
+@table_kernel("src", "dst")
+@wp.kernel
+def copy_rows_resized(src: ContactTable, dst: ContactTable, spill_used: wp.array(dtype=wp.int32)):
+    """Row i of dst := row i of src, for tables of other sizes (a grown spill pool or main block):
+    the spill run of a row longer than dst.capacity is reserved anew in dst's pool (``spill_used``:
+    its slots taken so far, zero it first; the caller made the pool large enough)."""
+    i = wp.tid()
+    n = src.count[i]
+    dst.count[i] = n
+    if n > dst.capacity:
+        dst.spill_start[i] = wp.atomic_add(spill_used, 0, n - dst.capacity)
+    for k in range(n):
+        copy_contact(src, contact_slot(src, i, k), dst, contact_slot(dst, i, k))

@@ -15,12 +15,14 @@ flight never forces a rebuild: pair distances depend only on relative displaceme
 The decision is taken on the device (:func:`flag_rebuild`) so the step needs no host
 round trip; the host wraps the rebuild in ``wp.capture_if``.
 
-Overflow halts, it never truncates: a row with more partners than the table's capacity records
-its length in the ``halt`` array (:data:`HALTED`, :data:`NEEDED_SLOTS`), the rebuilt list is
-not copied into the pair table, and every later kernel of the step (and of the steps after it)
-returns at once (:func:`halted`). The host sees the flag at the next error check, grows the
-table and finishes the halted step (``warpdem.integrator.Integrator``), so no force is ever
-computed from a truncated list.
+Rows longer than the table's main block (``capacity``) continue in its spill pool: the build
+counts a row's partners first, reserves the excess in the pool (an atomic counter) and then
+lists them (kernels.contacts.contact_slot). Overflow halts, it never truncates: when the pool
+cannot hold every row's excess, the slots the rebuild needed go to the ``halt`` array
+(:data:`HALTED`, :data:`NEEDED_SLOTS`), the rebuilt list is not copied into the pair table, and
+every later kernel of the step (and of the steps after it) returns at once (:func:`halted`).
+The host sees the flag at the next error check, grows the pool and finishes the halted step
+(``warpdem.integrator.Integrator``), so no force is ever computed from a truncated list.
 
 Which row holds a pair (:func:`owns_pair`): the lower index's, until the particles are first
 reordered in memory (``warpdem.ordering``); from then on (``balanced``) the lower index's when
@@ -47,7 +49,7 @@ from .state import Box
 
 
 HALTED = wp.constant(0)  # halt[0] = 1: a rebuild did not fit, the step is on hold
-NEEDED_SLOTS = wp.constant(1)  # halt[1]: the longest row that did not fit (partners)
+NEEDED_SLOTS = wp.constant(1)  # halt[1]: the spill slots that rebuild needed (all rows together)
 
 
 @wp.func
@@ -253,39 +255,27 @@ def owns_pair(i: wp.int32, j: wp.int32, balanced: wp.int32):
     return lower
 
 
-@table_kernel("old", "fresh")
-@wp.kernel
-def build_neighbor_list(
-    grid: CellGrid,
-    points: wp.array(dtype=wp.vec3),
-    radius: wp.array(dtype=wp.float64),
-    max_radius: wp.float32,
-    skin: wp.float32,
-    box: Box,
-    old: ContactTable,
-    fresh: ContactTable,
-    rehome: wp.array(dtype=wp.int32),
-    balanced: wp.array(dtype=wp.int32),
-    halt: wp.array(dtype=wp.int32),
+@wp.func
+def visit_owned_partners(
+    grid: CellGrid, points: wp.array(dtype=wp.vec3), radius: wp.array(dtype=wp.float64), max_radius: wp.float32,
+    skin: wp.float32, box: Box, i: wp.int32, by_parity: wp.int32, old: ContactTable, fresh: ContactTable,
+    both_rows: wp.int32, listed: wp.int32,
 ):
-    """List every j that row i owns (:func:`owns_pair`) with |x_i - x_j| < r_i + r_j + skin
-    (periodic images included).
+    """Walk the partners row i owns (:func:`owns_pair`) within r_i + r_j + skin, periodic images
+    included; returns how many. With ``listed`` > 0, the first ``listed`` of them are also written
+    into the row of ``fresh`` with their carried history (its spill run reserved already).
 
     Visits the buckets of the cells overlapping the query sphere (radius r_i + r_max + skin)
     around the particle and around its images p_i - s L on periodic axes where the sphere
     crosses the box face; the box is at least twice the largest cutoff wide, so no pair is
-    found twice. A row longer than the capacity halts the step (NEEDED_SLOTS: its length).
+    found twice.
     """
-    i = wp.tid()
     p = points[i]
     ri = wp.float32(radius[i])
     query_radius = ri + max_radius + skin
     Lx = wp.float32(box.lengths[0])
     Ly = wp.float32(box.lengths[1])
-    cap = fresh.capacity
     w = grid.width
-    both_rows = rehome[0]
-    by_parity = balanced[0]
     found = wp.int32(0)
     for sx in range(-1, 2):
         if not image_needed(sx, box.periodic[0], p[0], query_radius, Lx):
@@ -310,14 +300,58 @@ def build_neighbor_list(
                                 continue
                             cutoff = ri + wp.float32(radius[j]) + skin
                             if wp.length(q - points[j]) < cutoff:
-                                if found < cap:
+                                if found < listed:
                                     carry_history(old, fresh, i, j, contact_slot(fresh, i, found), both_rows)
                                 found += 1
-    if found > cap:
-        halt[HALTED] = 1
-        wp.atomic_max(halt, NEEDED_SLOTS, found)
-        found = cap
-    fresh.count[i] = found
+    return found
+
+
+@wp.kernel
+def clear_counter(counter: wp.array(dtype=wp.int32)):
+    """counter[0] := 0 (a kernel, not a memset: it runs inside the rebuild's conditional graph node)."""
+    counter[0] = 0
+
+
+@table_kernel("old", "fresh")
+@wp.kernel
+def build_neighbor_list(
+    grid: CellGrid,
+    points: wp.array(dtype=wp.vec3),
+    radius: wp.array(dtype=wp.float64),
+    max_radius: wp.float32,
+    skin: wp.float32,
+    box: Box,
+    old: ContactTable,
+    fresh: ContactTable,
+    rehome: wp.array(dtype=wp.int32),
+    balanced: wp.array(dtype=wp.int32),
+    spill_used: wp.array(dtype=wp.int32),
+    halt: wp.array(dtype=wp.int32),
+):
+    """Row i of ``fresh`` := every j that row i owns (:func:`owns_pair`) with |x_i - x_j| < r_i + r_j + skin,
+    with the history carried from ``old``.
+
+    Counts the row first (:func:`visit_owned_partners`); a row longer than the main block reserves
+    its excess in the spill pool (``spill_used``: the pool's slots taken, zeroed before the
+    launch), then is listed. A pool too small for the rows halts the step (NEEDED_SLOTS: the spill
+    slots needed so far; the last row to reserve sees them all) and the row keeps its main block.
+    """
+    i = wp.tid()
+    by_parity = balanced[0]
+    both_rows = rehome[0]
+    n = visit_owned_partners(grid, points, radius, max_radius, skin, box, i, by_parity, old, fresh, both_rows, 0)
+    listed = n
+    excess = n - fresh.capacity
+    if excess > 0:
+        start = wp.atomic_add(spill_used, 0, excess)
+        if start + excess > fresh.spill_capacity:
+            halt[HALTED] = 1
+            wp.atomic_max(halt, NEEDED_SLOTS, start + excess)
+            listed = fresh.capacity
+        else:
+            fresh.spill_start[i] = start
+    visit_owned_partners(grid, points, radius, max_radius, skin, box, i, by_parity, old, fresh, both_rows, listed)
+    fresh.count[i] = listed
 
 
 @table_kernel("src", "dst")
@@ -340,6 +374,8 @@ def copy_contact_rows(
     i = wp.tid()
     n = src.count[i]
     dst.count[i] = n
+    if n > src.capacity:
+        dst.spill_start[i] = src.spill_start[i]  # both tables have one size: the same spill run
     front = wp.int32(0)
     for k in range(n):
         if read_overlap(src, contact_slot(src, i, k)) != wp.float64(0.0):

@@ -8,7 +8,7 @@ import warpdem
 from warpdem.kernels import errors as kerr
 from warpdem.kernels.errors import ErrorFlags
 from warpdem.kernels.state import Box
-from warpdem.contacts import Contacts
+from warpdem.contacts import Contacts, listed_mask
 from warpdem.neighbors import NeighborList
 
 from util import D, config
@@ -69,7 +69,7 @@ def test_list_equals_brute_force(periodic, balanced, rng, device):
     assert listed == expected
     assert len(nl.pairs()) == len(expected)  # none listed twice
     view = nl.contacts.pair_view()
-    used = np.arange(nl.capacity)[None, :] < view["count"][:, None]
+    used = listed_mask(view)
     rows, partners = np.nonzero(used)[0], view["partner"][used]
     owner_is_lower = rows < partners
     expected_owner = ((rows + partners) % 2 == 0) if balanced else np.ones(len(rows), bool)
@@ -139,10 +139,11 @@ def _imploding_cloud(device, **neighbors):
 
 
 def test_tables_grow_mid_run_and_match_a_run_that_never_grew(device):
-    """A row that overflows halts the step; the table grows and the step is finished. The trajectory is
-    that of a run whose table was large from the start (bitwise on the CPU, where the kernels run in
-    order; to rounding on a GPU, whose atomics add in any order). The cells fill up too: the sorted
-    cell list has no per-cell capacity."""
+    """Rows of 2 slots: longer rows spill into the pool, which starts empty; a rebuild that overflows it
+    halts the step, the pool grows and the step is finished. The trajectory is that of a run whose
+    rows were long enough from the start (bitwise on the CPU, where the kernels run in order; to
+    rounding on a GPU, whose atomics add in any order). The cells fill up too: the sorted cell list
+    has no per-cell capacity."""
     small = _imploding_cloud(device, capacity=2)
     large = _imploding_cloud(device, capacity=64)
     steps = 6000
@@ -150,7 +151,18 @@ def test_tables_grow_mid_run_and_match_a_run_that_never_grew(device):
     large.step(steps)
     grown = small.neighbors.growths
     assert any(rebuilds > 1 for *_, rebuilds in grown), f"no growth after the first rebuild: {grown}"
-    assert large.neighbors.growths == []
+    assert large.neighbors.growths == [] and large.neighbors.spill == 0
+    assert [table for table, *_ in grown] == ["pair spill slots"] * len(grown)
+    sizes = [new for _, _, new, _ in grown]
+    assert sizes == sorted(sizes) and small.neighbors.spill == sizes[-1] > 0
+    count = small.contacts.pairs.count.numpy()
+    assert np.maximum(count - 2, 0).sum() <= small.neighbors.spill, "the pool holds every long row's excess"
+    np.testing.assert_array_equal(count, large.contacts.pairs.count.numpy())
+    listed = np.arange(count.max())[None, :] < count[:, None]
+    for name in ("partner", "overlap", "normal_force", "tangential_force"):  # the same rows, slot by slot
+        width = count.max()
+        np.testing.assert_array_equal(small.contacts.pair_view()[name][:, :width][listed],
+                                      large.contacts.pair_view()[name][:, :width][listed], err_msg=name)
     assert small.steps == large.steps == steps
     assert small.neighbor_rebuilds == large.neighbor_rebuilds > 3
     a, b = small.state(), large.state()
@@ -226,19 +238,19 @@ def test_contact_layout_host_twin_matches_the_kernels():
 
 
 def test_grown_table_checkpoint_resumes_bitwise(tmp_path):
-    """A checkpoint written after the pair table grew restores into a fresh, small table and resumes
-    bitwise (the checkpoint's capacity is taken)."""
+    """A checkpoint written after the pair table's spill pool grew restores into a fresh table without
+    a pool and resumes bitwise (the checkpoint's sizes are taken)."""
     from warpdem.checkpoint import load_checkpoint, save_checkpoint
 
     whole = _imploding_cloud("cpu", capacity=2)
     whole.step(6000)
     first = _imploding_cloud("cpu", capacity=2)
     first.step(3000)
-    assert first.neighbors.capacity > 2, "the table must have grown before the checkpoint"
+    assert first.neighbors.spill > 0, "the spill pool must have grown before the checkpoint"
     save_checkpoint(first, tmp_path / "grown.npz")
     resumed = _imploding_cloud("cpu", capacity=2)
     load_checkpoint(resumed, tmp_path / "grown.npz")
-    assert resumed.neighbors.capacity == first.neighbors.capacity
+    assert (resumed.neighbors.capacity, resumed.neighbors.spill) == (2, first.neighbors.spill)
     resumed.step(3000)
     for key in ("position", "velocity", "angular_velocity"):
         np.testing.assert_array_equal(resumed.state()[key], whole.state()[key])

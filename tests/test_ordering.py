@@ -8,6 +8,7 @@ from scipy.spatial import cKDTree
 import warpdem
 from warpdem.bench import build
 from warpdem.checkpoint import load_checkpoint, save_checkpoint
+from warpdem.contacts import listed_mask
 
 from util import D, config
 
@@ -65,7 +66,7 @@ def _owner_is_row(rows, partners, balanced):
 def _listed(sim):
     """(rows, partners, closed) of every listed slot, row by row in slot order (device numbering)."""
     view = sim.contacts.pair_view()
-    listed = np.arange(sim.neighbors.capacity)[None, :] < view["count"][:, None]
+    listed = listed_mask(view)
     return np.nonzero(listed)[0], view["partner"][listed].astype(np.int64), view["overlap"][listed] != 0
 
 

@@ -7,6 +7,7 @@ import pytest
 
 import warpdem
 from warpdem.bench import _mixed_particles
+from warpdem.contacts import listed_mask
 from warpdem.errors import ContactCapacityError, SimulationError
 from warpdem.reference_engine import ReferenceEngine
 
@@ -78,7 +79,7 @@ def test_reference_follows_the_engine(case):
 def _pair_copies(ref):
     """Both copies of every open contact of the current table: (row, slot) and the partner's matching slot."""
     view = ref.contact_view()
-    rows, slots = np.nonzero(np.arange(ref.capacity)[None, :] < view["count"][:, None])
+    rows, slots = np.nonzero(listed_mask(view))
     partners = view["partner"][rows, slots]
     where = {(int(r), int(p)): (r, s) for r, s, p in zip(rows, slots, partners)}
     mirror = np.array([where[(int(p), int(r))] for r, p in zip(rows, partners)])

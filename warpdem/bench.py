@@ -256,6 +256,7 @@ def measure(case, edge, device, warmup, steps, variant="graph", settle=2.0e-3, c
     "reference": the ReferenceEngine copied from the settled and warmed-up Simulation runs its own
     ``warmup`` steps (compilation, graph capture), then is timed; ``rebuilds`` counts its grid
     builds (one a step), ``capacity`` and ``list_row_*`` its contact rows (full list, open contacts).
+    ``spill_slots``: the engine's spill pool (rows longer than ``capacity`` continue there).
     """
     t0 = time.perf_counter()
     before = _device_bytes(device)
@@ -307,6 +308,7 @@ def measure(case, edge, device, warmup, steps, variant="graph", settle=2.0e-3, c
         "steps_per_s": steps / elapsed,
         "contacts_per_particle": contacts,
         "capacity": engine.capacity if engine is not sim else sim.neighbors.capacity,
+        "spill_slots": 0 if engine is not sim else sim.neighbors.spill,
         "list_row_mean": float(list_rows.mean()),
         "list_row_max": int(list_rows.max()),
         "pair_index_gap": index_gap,

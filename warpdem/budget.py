@@ -26,19 +26,20 @@ CPU_PARTICLE_STEPS_PER_S = 3.0e6
 
 
 def state_bytes(n: int, capacity: int, pair_rolling: bool = False, wall_rolling: bool = False,
-                precision: str = "float64", *, walls: int = len(WALL_NAMES)) -> int:
+                precision: str = "float64", *, walls: int = len(WALL_NAMES), spill: int = 0) -> int:
     """Device bytes of n particles' state and contact tables (pair capacity ``capacity``), without the cell list.
 
     ``pair_rolling`` / ``wall_rolling``: the tables hold rolling-moment history too; ``precision``:
     the storage of the history ("float64" or "float32", config ``precision.history``); ``walls``:
-    how many walls the box has (``Box.present_walls``), one wall-table slot each.
+    how many walls the box has (``Box.present_walls``), one wall-table slot each; ``spill``: slots of
+    the pair tables' spill pool (rows longer than ``capacity``).
     """
     state = 24 * 5  # position, velocity, angular velocity, force, torque (vec3d)
     model = 8 * 6 + 4  # radius, mass, inverse mass and inertia, two stiffnesses (float64), species (int32)
     neighbor_list = 24 + 12  # reference positions (vec3d), binned points (vec3 float32)
     order = 4  # the user's index of each device index (int32)
     per_particle = state + model + neighbor_list + order
-    return (n * per_particle + 2 * table_bytes(n, capacity, pair_rolling, precision)
+    return (n * per_particle + 2 * table_bytes(n, capacity, pair_rolling, precision, spill)
             + table_bytes(n, walls, wall_rolling, precision))
 
 

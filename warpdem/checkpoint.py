@@ -44,14 +44,15 @@ from .stats import INTERVAL_FIELDS
 #: (``nl_balanced``): a warpdem that reads at most format 4 would own them by the lower index and
 #: lose the history of the others at its next rebuild, so it must refuse these; 6: the wall table
 #: holds only the walls the box has (``walls``: their names, the table's columns), older ones hold all
-#: six and their absent walls' columns (never in contact) are dropped on loading.
+#: six and their absent walls' columns (never in contact) are dropped on loading; the pair table has
+#: a spill pool for its long rows (``pair_spill``: its slots, after the rows' ``pair_capacity`` each).
 CHECKPOINT_FORMAT = 6
 
 
 #: Arrays newer than some checkpoints: absent ones start at zero (a statistics accumulator; the
 #: neighbour list's rehome flag, off in every run before spatial reordering; its balanced flag,
 #: off in every checkpoint before format 5, whose writers owned every pair by the lower index).
-ADDED_LATER = ("stats_work_slide", "nl_rehome", "nl_balanced")
+ADDED_LATER = ("stats_work_slide", "nl_rehome", "nl_balanced", "pair_spill_start")
 
 
 log = logging.getLogger(__name__)
@@ -79,6 +80,7 @@ def save_checkpoint(sim, path, *, extra: dict | None = None) -> Path:
     data = {name: arr.numpy() for name, arr in _arrays(sim).items()}
     meta = {
         "format": CHECKPOINT_FORMAT, "contact_layout": CONTACT_LAYOUT, "pair_capacity": sim.contacts.capacity,
+        "pair_spill": sim.contacts.spill,
         "step": sim.steps, "time": sim.time, "dt": sim.dt, "n": sim.n,
         "physics_hash": physics_hash(sim.config), "history_precision": sim.contacts.precision,
         "walls": [WALL_NAMES[w] for w in sim.contacts.wall_ids],
@@ -161,9 +163,12 @@ def load_checkpoint(sim, path, *, convert_precision: bool = False) -> dict:
     columns = [stored_walls.index(w) for w in walls]
     try:
         with np.load(path) as data:
-            if "pair_partner" in data and sim.n and data["pair_partner"].shape[0] != sim.n * sim.contacts.capacity:
+            if "pair_partner" in data and sim.n and data["pair_partner"].shape[0] != (
+                    sim.n * sim.contacts.capacity + sim.contacts.spill):
                 # the table had grown (or the config's starting capacity differs): take the checkpoint's size
-                sim.set_contact_capacity(data["pair_partner"].shape[0] // sim.n)
+                # (before format 6 no spill pool: every slot is in the rows)
+                spill = int(meta.get("pair_spill", 0))
+                sim.set_contact_capacity((data["pair_partner"].shape[0] - spill) // sim.n, spill)
             # the device order the arrays were saved in (before spatial reordering: the user's order);
             # the model is rebuilt in the user's order, so it is brought into that order first
             ids = data["particle_ids"] if "particle_ids" in data else np.arange(sim.n)

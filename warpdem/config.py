@@ -68,7 +68,7 @@ class OutputConfig:
 @dataclass(frozen=True)
 class NeighborConfig:
     skin: float | None = None  # [m]; None = 0.2 * smallest diameter
-    capacity: int | None = None  # starting pair slots per particle; None = INITIAL_CAPACITY (grown as needed)
+    capacity: int | None = None  # pair slots per row; None = INITIAL_CAPACITY (longer rows spill into a pool)
     sort_interval: int = 0  # steps between spatial reorderings of the particles in memory; 0 = never (docs/model.md)
     bucket_capacity: int | None = None  # no effect since the cell list is sorted (kept so old configs load)
 

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import warp as wp
 
-from .kernels.contacts import STORAGE, TABLE_STRUCTS, for_table, gather_rows
+from .kernels.contacts import STORAGE, TABLE_STRUCTS, copy_rows_resized, for_table, gather_rows
 from .kernels.ids import WALL_NAMES, Wall
 
 
@@ -70,15 +70,19 @@ def _checked(precision: str) -> str:
     return precision
 
 
-def allocate_table(rows: int, capacity: int, device, rolling: bool = False, precision: str = "float64"):
-    """A zeroed table of ``capacity`` slots for each of ``rows`` rows (``rolling``: moment history too),
-    its history stored in ``precision`` ("float64" or "float32")."""
+def allocate_table(rows: int, capacity: int, device, rolling: bool = False, precision: str = "float64",
+                   spill: int = 0):
+    """A zeroed table of ``capacity`` slots for each of ``rows`` rows and a spill pool of ``spill`` slots
+    for longer rows (``rolling``: moment history too), its history stored in ``precision``
+    ("float64" or "float32")."""
     table = TABLE_STRUCTS[_checked(precision)]()
     table.capacity = int(capacity)
     table.rows = int(rows)
+    table.spill_capacity = int(spill)
     table.rolling = 1 if rolling else 0
     table.count = wp.zeros(rows, dtype=wp.int32, device=device)
-    slots = max(rows * capacity, 1)
+    table.spill_start = wp.zeros(rows if spill else 1, dtype=wp.int32, device=device)
+    slots = max(rows * capacity + spill, 1)
     for f in CONTACT_FIELDS:
         size = slots if (rolling or not f.rolling_only) else 1
         setattr(table, f.name, wp.zeros(size, dtype=f.dtype(precision), device=device))
@@ -90,15 +94,22 @@ def table_precision(table) -> str:
     return "float32" if table.normal_force.dtype == wp.float32 else "float64"
 
 
-def table_bytes(rows: int, capacity: int, rolling: bool = False, precision: str = "float64") -> int:
-    """Device bytes of one table (row counts and every per-slot field) with its history in ``precision``."""
-    per_slot = sum(f.nbytes(precision) for f in CONTACT_FIELDS if rolling or not f.rolling_only)
-    return rows * 4 + rows * capacity * per_slot
+def slot_bytes(rolling: bool = False, precision: str = "float64") -> int:
+    """Device bytes of one slot (every per-slot field) with its history in ``precision``."""
+    return sum(f.nbytes(precision) for f in CONTACT_FIELDS if rolling or not f.rolling_only)
+
+
+def table_bytes(rows: int, capacity: int, rolling: bool = False, precision: str = "float64", spill: int = 0) -> int:
+    """Device bytes of one table (row counts, spill starts if it has a pool, every per-slot field of the
+    main block and the pool) with its history in ``precision``."""
+    return rows * 4 + (rows * 4 if spill else 0) + (rows * capacity + spill) * slot_bytes(rolling, precision)
 
 
 def held_fields(table) -> list[str]:
-    """Names of the arrays the table holds: ``count`` and every per-slot field it allocates."""
-    return ["count", *(f.name for f in CONTACT_FIELDS if table.rolling or not f.rolling_only)]
+    """Names of the arrays the table holds: ``count``, ``spill_start`` if it has a spill pool, and every
+    per-slot field it allocates."""
+    return ["count", *(["spill_start"] if table.spill_capacity else []),
+            *(f.name for f in CONTACT_FIELDS if table.rolling or not f.rolling_only)]
 
 
 def table_arrays(table, prefix: str) -> dict:
@@ -110,14 +121,22 @@ def table_arrays(table, prefix: str) -> dict:
 LAYOUT = "slot-major"
 
 
-def slot_index(rows: int, capacity: int, layout: str = LAYOUT) -> np.ndarray:
+def slot_index(rows: int, capacity: int, layout: str = LAYOUT, *, count=None, spill_start=None) -> np.ndarray:
     """Host twin of ``kernels.contacts.contact_slot``: flat slot of (row, k), shape (rows, capacity).
 
-    ``layout``: "slot-major" (this version) or "row-major" (checkpoints of format <= 2).
+    ``layout``: "slot-major" (this version) or "row-major" (checkpoints of format <= 2). With the
+    rows' ``count`` and ``spill_start`` (a table with a spill pool), shape (rows, max(capacity, longest
+    row)): slots k >= capacity of a row are its run in the pool where k < count, else -1.
     """
     if layout == "row-major":
         return np.arange(rows)[:, None] * capacity + np.arange(capacity)[None, :]
-    return np.arange(capacity)[None, :] * rows + np.arange(rows)[:, None]
+    main = np.arange(capacity)[None, :] * rows + np.arange(rows)[:, None]
+    width = max(capacity, int(np.max(count, initial=0))) if count is not None else capacity
+    if width == capacity:
+        return main
+    k = np.arange(capacity, width)[None, :]
+    spilled = rows * capacity + np.asarray(spill_start)[:, None] + (k - capacity)
+    return np.concatenate([main, np.where(k < np.asarray(count)[:, None], spilled, -1)], axis=1)
 
 
 def convert_layout(values: np.ndarray, rows: int, capacity: int, source: str, target: str = LAYOUT) -> np.ndarray:
@@ -130,13 +149,18 @@ def convert_layout(values: np.ndarray, rows: int, capacity: int, source: str, ta
 
 
 def host_view(table) -> dict[str, np.ndarray]:
-    """Numpy copies of a table, per row and slot: ``count`` (N,), every field (N, capacity[, 3]);
+    """Numpy copies of a table, per row and slot: ``count`` (N,), every field (N, W[, 3]) with W the
+    capacity or the longest row if longer (its spilled slots in order; zero beyond a row's count);
     the history as float64 whatever its storage precision (a float32 value converts exactly)."""
-    index = slot_index(table.rows, table.capacity)
-    view = {"count": table.count.numpy().copy()}
+    count = table.count.numpy().copy()
+    spill = table.spill_start.numpy() if table.spill_capacity else None
+    index = slot_index(table.rows, table.capacity, count=count if table.spill_capacity else None, spill_start=spill)
+    unused = index < 0
+    view = {"count": count}
     for f in CONTACT_FIELDS:
         if table.rolling or not f.rolling_only:
-            values = getattr(table, f.name).numpy()[index]
+            values = getattr(table, f.name).numpy()[np.where(unused, 0, index)]
+            values[unused] = 0
             view[f.name] = values.astype(np.float64) if f.history else values
     return view
 
@@ -154,20 +178,26 @@ def expand_wall_view(view: dict[str, np.ndarray], wall_ids) -> dict[str, np.ndar
     return out
 
 
+def listed_mask(view: dict[str, np.ndarray]) -> np.ndarray:
+    """(N, W) bool of a host view (:func:`host_view`): the slots its rows use (k < count)."""
+    return np.arange(view["partner"].shape[1])[None, :] < view["count"][:, None]
+
+
 class Contacts:
     """The pair table (with a scratch twin for rebuilds) and the wall table of N particles.
 
     Args:
-        n: particles; capacity: pair slots per particle (the partners its row owns);
+        n: particles; capacity: pair slots per row in the main block (the partners a row owns; longer
+            rows continue in the spill pool); spill: slots of the pair tables' spill pool;
         walls: the walls the box has (``Box.present_walls``), one wall-table column each, in this
             order (default: all six); absent walls take no memory;
         pair_rolling / wall_rolling: hold rolling-moment history (rolling resistance on);
         precision: storage of the history in all three tables, "float64" or "float32".
     """
 
-    def __init__(self, n: int, capacity: int, device, *, walls=tuple(Wall), pair_rolling: bool = False,
+    def __init__(self, n: int, capacity: int, device, *, spill: int = 0, walls=tuple(Wall), pair_rolling: bool = False,
                  wall_rolling: bool = False, precision: str = "float64"):
-        self.n, self.capacity, self.device = int(n), int(capacity), device
+        self.n, self.capacity, self.spill, self.device = int(n), int(capacity), int(spill), device
         self.precision = _checked(precision)
         self.wall_ids = tuple(Wall(w) for w in walls)
         if not self.wall_ids or list(self.wall_ids) != sorted(set(self.wall_ids)):
@@ -183,32 +213,36 @@ class Contacts:
                              f"{', '.join(w.name.lower() for w in self.wall_ids)})")
         return self.wall_ids.index(wall)
 
-    def _table(self, capacity: int, rolling: bool):
-        return allocate_table(self.n, capacity, self.device, rolling, self.precision)
+    def _table(self, capacity: int, rolling: bool, spill: int = 0):
+        return allocate_table(self.n, capacity, self.device, rolling, self.precision, spill)
 
-    def resize(self, capacity: int, *, keep: bool = True):
-        """Give the pair tables ``capacity`` slots per row, keeping every listed pair and its history.
+    def resize(self, capacity: int | None = None, *, spill: int | None = None, keep: bool = True):
+        """Give the pair tables ``capacity`` slots per row and a pool of ``spill`` slots (None: as now),
+        keeping every listed pair and its history in its row and slot order (``keep``; each spilled run
+        is placed anew in the pool, ``kernels.contacts.copy_rows_resized``).
 
-        Slot-major addresses (``k * rows + row``) do not depend on the capacity, so the first
-        min(old, new) slots of every row are one contiguous prefix of each field, copied as is.
         ``keep=False``: empty tables (their contents are about to be overwritten, e.g. by a
         checkpoint). Device kernels captured with the old tables (CUDA graphs) must be captured again.
         """
-        capacity = int(capacity)
-        longest = int(self.pairs.count.numpy().max()) if self.n and keep else 0
-        if capacity < longest:
-            raise ValueError(f"a contact row holds {longest} pairs, more than the {capacity} slots asked for")
+        capacity = self.capacity if capacity is None else int(capacity)
+        spill = self.spill if spill is None else int(spill)
+        count = self.pairs.count.numpy() if self.n and keep else np.zeros(0, dtype=np.int64)
+        needed = int(np.maximum(count.astype(np.int64) - capacity, 0).sum())
+        if needed > spill:
+            raise ValueError(f"the contact rows need {needed} spill slots beyond {capacity} a row, more than the "
+                             f"{spill} asked for")
         rolling = bool(self.pairs.rolling)
-        old, fresh = self.pairs, self._table(capacity, rolling)
-        slots = self.n * min(old.capacity, capacity) if keep else 0
-        if keep:
-            wp.copy(fresh.count, old.count)
-        for f in CONTACT_FIELDS:
-            if slots and (rolling or not f.rolling_only):
-                wp.copy(getattr(fresh, f.name), getattr(old, f.name), count=slots)
+        old, fresh = self.pairs, self._table(capacity, rolling, spill)
+        if keep and self.n:
+            wp.launch(for_table(copy_rows_resized, old), self.n, device=self.device,
+                      inputs=[old, fresh, wp.zeros(1, dtype=wp.int32, device=self.device)])
         self.pairs = fresh
-        self.scratch = self._table(capacity, rolling)
-        self.capacity = capacity
+        self.scratch = self._table(capacity, rolling, spill)
+        self.capacity, self.spill = capacity, spill
+
+    def longest_row(self) -> int:
+        """Partners in the longest pair row (host read)."""
+        return int(self.pairs.count.numpy().max(initial=0))
 
     def permute(self, perm: wp.array, inverse: wp.array):
         """The particles moved from device index perm[s] to s (``inverse``: the new index of each old
@@ -229,7 +263,7 @@ class Contacts:
 
     def nbytes(self) -> int:
         """Device bytes of the three tables."""
-        return (2 * table_bytes(self.n, self.capacity, bool(self.pairs.rolling), self.precision)
+        return (2 * table_bytes(self.n, self.capacity, bool(self.pairs.rolling), self.precision, self.spill)
                 + table_bytes(self.n, len(self.wall_ids), bool(self.walls.rolling), self.precision))
 
     def pair_view(self) -> dict[str, np.ndarray]:

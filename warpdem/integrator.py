@@ -10,7 +10,7 @@ contacts and neighbour list it was given.
 
 A neighbour-list rebuild that does not fit its tables halts the step on the device (every later
 kernel returns at once, ``kernels.neighbors.halted``). After each chunk the Integrator looks at the
-halt flags; if set, it grows the tables (``NeighborList.grow``), finishes the halted step from its
+halt flags; if set, it grows the spill pool (``NeighborList.grow``), finishes the halted step from its
 rebuild on, drops the captured graphs (they hold the old tables) and carries on. The result is
 the same, bit for bit on the CPU, as a run whose tables were large enough from the start.
 """

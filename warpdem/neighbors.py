@@ -11,10 +11,11 @@ Rebuilds are decided on the device (some particle moved more than skin/2 relativ
 displacement) and run under ``wp.capture_if``, so a captured step replays without host
 synchronisation.
 
-Tables sized from measurement: a rebuild whose rows do not fit halts the step (see
-``kernels/neighbors.py``); :meth:`NeighborList.grow` then enlarges the pair rows by
-:data:`GROWTH` over the measured need, and the integrator finishes the step. The pair table
-starts at :data:`INITIAL_CAPACITY` slots per row unless the config fixes a starting capacity.
+Tables sized from measurement: the pair table has :data:`INITIAL_CAPACITY` slots a row (unless
+the config sets ``neighbors.capacity``), and rows that are longer continue in a spill pool shared
+by all rows (``kernels.contacts.contact_slot``), which starts empty. A rebuild whose long rows do
+not fit the pool halts the step (see ``kernels/neighbors.py``); :meth:`NeighborList.grow` then
+enlarges the pool by :data:`GROWTH` over the measured need, and the integrator finishes the step.
 The cell list has no per-cell capacity, so it never overflows.
 """
 
@@ -25,6 +26,7 @@ import math
 import numpy as np
 import warp as wp
 
+from .contacts import listed_mask
 from .errors import ContactCapacityError
 from .kernels import neighbors as kn
 from .limits import MAX_TABLE_SLOTS
@@ -35,15 +37,15 @@ from .kernels.state import Box as BoxStruct
 #: Packing-fraction bound used to size the contact table (densest sphere packing, 0.7405).
 _PACKING_BOUND = 0.75
 
-#: Pair slots per row a table starts with (grown on the first rebuild that needs more).
+#: Pair slots per row in the table's main block (longer rows continue in the spill pool).
 INITIAL_CAPACITY = 8
 
-#: A grown table holds this factor over the longest row that did not fit, plus one.
+#: A grown spill pool holds this factor over the slots a rebuild needed, plus one.
 GROWTH = 1.25
 
 
 def grown_size(needed: int) -> int:
-    """Slots per row to allocate for a measured need of ``needed`` (headroom for the rows still growing)."""
+    """Slots to allocate for a measured need of ``needed`` (headroom for the rows still growing)."""
     return int(math.ceil(GROWTH * needed)) + 1
 
 
@@ -119,6 +121,7 @@ class NeighborList:
         self.balanced = wp.zeros(1, dtype=wp.int32, device=device)
         #: overflow flags of the last rebuild (kernels.neighbors HALTED, NEEDED_SLOTS)
         self.halt = wp.zeros(2, dtype=wp.int32, device=device)
+        self._spill_used = wp.zeros(1, dtype=wp.int32, device=device)  # pool slots a rebuild has reserved
         self.growths = []  # (table, old size, new size, rebuilds before it) of every growth, in order
         if self.n:
             # the sort's scratch is sized on its first call: make that call here, outside any CUDA graph
@@ -127,27 +130,32 @@ class NeighborList:
 
     @property
     def capacity(self) -> int:
-        """Pair slots per row of the contact table (it grows when a row needs more)."""
+        """Pair slots per row in the contact table's main block (longer rows spill into its pool)."""
         return self.contacts.capacity
 
+    @property
+    def spill(self) -> int:
+        """Slots of the pair table's spill pool (it grows when the long rows need more)."""
+        return self.contacts.spill
+
     def overflow(self) -> int | None:
-        """Partners of the longest row that did not fit in the last rebuild, or None if it fit (host read)."""
+        """Spill slots the last rebuild needed if they did not fit the pool, else None (host read)."""
         flags = self.halt.numpy()
         if flags[int(kn.HALTED)] == 0:
             return None
         return int(flags[int(kn.NEEDED_SLOTS)])
 
     def grow(self, needed_slots: int):
-        """Enlarge the pair rows to hold ``needed_slots`` partners and clear the halt (graphs must be recaptured)."""
-        if needed_slots > self.capacity:
+        """Enlarge the spill pool to hold ``needed_slots`` and clear the halt (graphs must be recaptured)."""
+        if needed_slots > self.spill:
             new = grown_size(needed_slots)
-            if self.n * new > MAX_TABLE_SLOTS:
+            if self.n * self.capacity + new > MAX_TABLE_SLOTS:
                 raise ContactCapacityError(
-                    f"a contact row lists {needed_slots} partners; {self.n} particles x {new} slots exceed int32 "
-                    f"addressing (2^31): reduce neighbors.skin or the size ratio", needed=needed_slots,
-                    capacity=self.capacity)
-            self.growths.append(("pair slots per row", self.capacity, new, self.rebuild_count()))
-            self.contacts.resize(new)
+                    f"the contact rows need {needed_slots} spill slots; with {self.n} particles x {self.capacity} "
+                    f"slots they exceed int32 addressing (2^31): reduce neighbors.skin or the size ratio",
+                    needed=needed_slots, capacity=self.spill)
+            self.growths.append(("pair spill slots", self.spill, new, self.rebuild_count()))
+            self.contacts.resize(spill=new)
         self.halt.zero_()
 
     def arrays(self) -> dict:
@@ -218,12 +226,13 @@ class NeighborList:
         self._sort_by_bucket()
         wp.launch(kn.clear_buckets, self.buckets, inputs=[self.grid], device=self.device)
         wp.launch(kn.bucket_ranges, self.n, inputs=[self.grid, self.n], device=self.device)
+        wp.launch(kn.clear_counter, 1, inputs=[self._spill_used], device=self.device)
         wp.launch(
             for_table(kn.build_neighbor_list, self.contacts.pairs),
             self.n,
             inputs=[
                 self.grid, self.points, self.radius, self.max_radius, self.skin, self.box,
-                self.contacts.pairs, self.contacts.scratch, self.rehome, self.balanced, self.halt,
+                self.contacts.pairs, self.contacts.scratch, self.rehome, self.balanced, self._spill_used, self.halt,
             ],
             device=self.device,
         )
@@ -236,7 +245,7 @@ class NeighborList:
         """All listed pairs (i, j), i < j, as an int array of shape (M, 2), in this list's (device) numbering."""
         view = self.contacts.pair_view()
         count, partner = view["count"], view["partner"]
-        listed = np.arange(self.capacity)[None, :] < count[:, None]
+        listed = listed_mask(view)
         rows = np.nonzero(listed)[0]
         pairs = np.stack([rows, partner[listed].astype(np.int64)], axis=1)
         return np.sort(pairs, axis=1)

@@ -24,7 +24,7 @@ import math
 import numpy as np
 import warp as wp
 
-from .contacts import allocate_table, host_view, slot_index, table_bytes
+from .contacts import allocate_table, host_view, listed_mask, slot_index, table_bytes
 from .errors import ContactCapacityError, SimulationError
 from .kernels import errors as kerr
 from .kernels import forces as kf
@@ -317,7 +317,7 @@ class ReferenceEngine:
         """Open pair contacts as ``Simulation.pair_contacts()`` gives them: ``pairs`` (M, 2) user indices (i < j),
         ``normal_force``, ``overlap``, ``tangential_force`` on i, ``sliding``; rows sorted by (i, j)."""
         view = self.contact_view()
-        rows, slots = np.nonzero(np.arange(self.capacity)[None, :] < view["count"][:, None])
+        rows, slots = np.nonzero(listed_mask(view))
         a, b = self.user_ids[rows], self.user_ids[view["partner"][rows, slots]]
         keep = a < b  # the copy of the lower user index: its F_t acts on i
         rows, slots, a, b = rows[keep], slots[keep], a[keep], b[keep]
@@ -332,9 +332,8 @@ def _full_pair_history(view):
     """The engine's half-list history (``Contacts.pair_view()``) as a full list: each open contact in both
     particles' rows, F_t negated in the partner's row. Returns (counts (N,), rows, partners, F_n, S, F_t,
     sliding), entries sorted by row."""
-    n, capacity = view["count"].shape[0], view["partner"].shape[1]
-    listed = np.arange(capacity)[None, :] < view["count"][:, None]
-    rows, slots = np.nonzero(listed & (view["overlap"] > 0.0))
+    n = view["count"].shape[0]
+    rows, slots = np.nonzero(listed_mask(view) & (view["overlap"] > 0.0))
     partners = view["partner"][rows, slots].astype(np.int64)
     pick = {name: view[name][rows, slots] for name in ("normal_force", "overlap", "tangential_force", "sliding")}
     all_rows = np.concatenate([rows, partners])

@@ -124,7 +124,7 @@ KEYS: tuple[Key, ...] = (
     Key("neighbors.skin", "float", "m", 0.0, 1.0, open_minimum=True, nullable=True,
         doc="Verlet skin; null = 0.2 d_min"),
     Key("neighbors.capacity", "int", "partners", 1, 4096, nullable=True,
-        doc="starting contact slots per particle, grown as rows need; null = 8 (docs/model.md)"),
+        doc="contact slots per particle in the rows; longer rows continue in a spill pool grown as needed; null = 8 (docs/model.md)"),
     Key("neighbors.sort_interval", "int", "steps", 0, INT32_MAX,
         doc="steps between spatial reorderings of the particles in memory, e.g. 1000; 0 = never (the default: no gain measured on an H100, docs/performance.md)"),
     Key("neighbors.bucket_capacity", "int", "particles", 1, 65536, nullable=True,

@@ -45,7 +45,7 @@ from .materials import (
     sphere_mass,
     wall_loading_stiffness,
 )
-from .contacts import Contacts
+from .contacts import Contacts, listed_mask
 from .integrator import Integrator
 from .neighbors import INITIAL_CAPACITY, NeighborList
 from .ordering import ParticleOrder
@@ -205,7 +205,7 @@ class Simulation:
                         "(K_u = K_l/e^2) at the smallest restitution; restitution may be off (docs/model.md)",
                         self.dt, auto_dt)
         self.skin = cfg.neighbors.skin if cfg.neighbors.skin is not None else 0.2 * float(np.min(diameters))
-        capacity = cfg.neighbors.capacity or INITIAL_CAPACITY  # grows on the first rebuild that needs more
+        capacity = cfg.neighbors.capacity or INITIAL_CAPACITY  # longer rows spill into a pool grown as needed
         check_table_size(n, capacity)
 
         drive = Drive()
@@ -395,9 +395,10 @@ class Simulation:
         """Particle masses [kg], in the user's order (copy)."""
         return self._masses.copy()
 
-    def set_contact_capacity(self, capacity: int):
-        """Reallocate the pair tables with ``capacity`` slots per row, empty (checkpoint loading)."""
-        self.contacts.resize(capacity, keep=False)
+    def set_contact_capacity(self, capacity: int, spill: int = 0):
+        """Reallocate the pair tables with ``capacity`` slots per row and a spill pool of ``spill`` slots,
+        empty (checkpoint loading)."""
+        self.contacts.resize(capacity, spill=spill, keep=False)
         self.integrator.drop_graphs()
 
     def resume_at(self, step: int):
@@ -453,7 +454,7 @@ class Simulation:
         only the pairs touching now (S > 0), else every pair of the neighbour list.
         """
         view, ids = self.contacts.pair_view(), self.order.user_ids
-        listed = np.arange(self.contacts.capacity)[None, :] < view["count"][:, None]
+        listed = listed_mask(view)
         rows, slots = np.nonzero(listed)
         keep = view["overlap"][rows, slots] > 0 if open_only else np.ones(len(rows), dtype=bool)
         rows, slots = rows[keep], slots[keep]
@@ -535,7 +536,7 @@ class Simulation:
         cfg = self.config
         return state_bytes(self.n, self.neighbors.capacity, cfg.particle_particle.has_rolling_resistance,
                            cfg.particle_wall.has_rolling_resistance, cfg.precision.history,
-                           walls=len(self.contacts.wall_ids)) + self.neighbors.grid_bytes()
+                           walls=len(self.contacts.wall_ids), spill=self.contacts.spill) + self.neighbors.grid_bytes()
 
     def __repr__(self):
         return (f"Simulation(n={self.n}, device={self.device}, dt={self.dt:.3g} s, steps={self._step}, "
