@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
+import warpdem
 from warpdem import ConfigError
 from warpdem.cli import main
 from warpdem.config import load_config, schema_markdown
@@ -516,9 +517,13 @@ def test_report_of_a_statistics_run_plots_the_energy_budget_with_sliding(tmp_pat
 def test_python_dash_m_warpdem_is_the_command_line(tmp_path):
     """``python -m warpdem`` runs the same CLI as the console script (a checkout on PYTHONPATH has no
     script on PATH): `check` of the quickstart config succeeds and prints its derived quantities."""
+    import os
     import subprocess
 
+    # the warpdem this test imported (installed or a checkout on PYTHONPATH), also in the child process
+    root = str(Path(warpdem.__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [root, os.environ.get("PYTHONPATH")]))}
     out = subprocess.run([sys.executable, "-m", "warpdem", "check", str(QUICK)], capture_output=True, text=True,
-                         cwd=tmp_path, timeout=300)
+                         cwd=tmp_path, timeout=300, env=env)
     assert out.returncode == 0, out.stderr[-2000:]
     assert "particles" in out.stdout
