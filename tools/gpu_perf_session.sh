@@ -49,7 +49,7 @@ profile "$ROOT" new "${PROFILE_CASES-mono binary mixed}"
 bench "$ROOT" new "$CASES" graph
 # what the spatial sort gains (the mixed beds are scrambled; the default never sorts)
 bench "$ROOT" new_sorted "${SORTED_CASES-mixed binary_mixed}" sorted
-bench "$ROOT" new_reference "${REFERENCE_CASES-}" "graph reference"  # the straightforward engine beside it
+bench "$ROOT" new_reference "${REFERENCE_CASES-}" reference  # the straightforward engine (graph rows: bench_new)
 bench "$ROOT" new_stats "${STATS_CASES-binary}" stats
 bench "$ROOT" new_fp64 "${FP64_CASES-binary binary_mixed}" fp64  # float64 contact-history storage
 [ -n "$BASE" ] && bench "$BASE" base "$BASE_CASES" graph
