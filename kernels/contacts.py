@@ -4,7 +4,7 @@ A table holds ``capacity`` slots for each of N rows (particles) in its main bloc
 a spill pool of ``spill_capacity`` slots shared by the rows that are longer: slot k >= capacity of
 row i lies at ``spill_start[i] + k - capacity`` in the pool (:func:`contact_slot`; the neighbour
 list reserves a row's spill slots when it builds the row). So one long row does not size every
-row (a random bed of 4.5 partners a row has rows of 12-21). For particle pairs a row lists
+row (a random bed of 4.5 partners a row has rows of up to 13, binary 21). For particle pairs a row lists
 partners (one record per pair, in the row that owns it: kernels.neighbors.owns_pair; after a
 spatial reordering, and until the next rebuild, a pair may sit in the other row: the force
 kernels do not mind); for walls the slot index within a row is the column of one wall the box has

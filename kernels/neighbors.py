@@ -336,6 +336,8 @@ def build_neighbor_list(
     launch), then is listed. A pool too small for the rows halts the step (NEEDED_SLOTS: the spill
     slots needed so far; the last row to reserve sees them all) and the row keeps its main block.
     """
+    if halted(halt):  # an earlier step's rebuild did not fit: nothing runs until the host grows the pool
+        return
     i = wp.tid()
     by_parity = balanced[0]
     both_rows = rehome[0]

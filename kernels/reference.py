@@ -45,7 +45,8 @@ from .neighbors import HALTED, NEEDED_SLOTS, halted
 from .state import Box, ParticleModel, ParticleState, minimum_image
 
 #: halt[OVERFLOW_PARTICLE]: a particle whose contacts did not fit its row (beside kernels.neighbors'
-#: HALTED flag and NEEDED_SLOTS count, in the same halt array).
+#: HALTED flag, in the same halt array; here halt[NEEDED_SLOTS] holds the longest row that did not
+#: fit, the reference's tables having no spill pool).
 OVERFLOW_PARTICLE = wp.constant(2)
 
 

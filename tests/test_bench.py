@@ -13,7 +13,7 @@ def test_bench_settles_the_layer_and_times_cycle_pieces():
     assert n == 7 * 7 * 7
     # settled: each column-stacked sphere rests on the one below (6 contacts per 7-sphere column)
     assert row["contacts_per_particle"] == pytest.approx(2 * 6 / 7, abs=0.15)
-    assert 1 <= row["list_row_max"] <= row["capacity"]
+    assert 1 <= row["list_row_max"] <= row["capacity"] and row["spill_slots"] == 0  # the lattice's rows fit 8
     assert row["particle_steps_per_s"] == pytest.approx(n * 20 / row["seconds"])
     pieces = row["cycle"]
     assert len(pieces) == 2

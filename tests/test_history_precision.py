@@ -80,7 +80,7 @@ def test_byte_count_follows_the_dtype():
                         for t in (contacts.pairs, contacts.scratch, contacts.walls) for name in held_fields(t))
         assert contacts.nbytes() == allocated == 2 * (40 + 30 * rolling) + 40 + 60 * plain, precision
     a, b = _bed("float64", rolling=0.0, statistics=False), _bed("float32", rolling=0.0, statistics=False)
-    slots = a.n * (2 * a.neighbors.capacity + len(a.contacts.wall_ids))  # the bed's box: its walls only
+    slots = a.n * (2 * a.neighbors.capacity + len(a.contacts.wall_ids)) + 2 * a.contacts.spill  # its walls only
     assert a.neighbors.capacity == b.neighbors.capacity
     assert a.memory_bytes() - b.memory_bytes() == 20 * slots
 

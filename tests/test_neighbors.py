@@ -254,3 +254,25 @@ def test_grown_table_checkpoint_resumes_bitwise(tmp_path):
     resumed.step(3000)
     for key in ("position", "velocity", "angular_velocity"):
         np.testing.assert_array_equal(resumed.state()[key], whole.state()[key])
+
+
+def test_checkpoint_sizes_are_taken_even_when_the_totals_agree(tmp_path):
+    """Rows of 6 slots without a pool (as an older run whose rows grew) against rows of 2 with a pool of
+    4 N: the same number of slots, laid out differently. The checkpoint's sizes are restored, and the
+    resumed run lists the same pairs and follows the original bitwise."""
+    from warpdem.checkpoint import load_checkpoint, save_checkpoint
+
+    wide = _imploding_cloud("cpu", capacity=2)
+    wide.contacts.resize(6)
+    wide.step(3000)
+    assert int(wide.contacts.pairs.count.numpy().max()) > 2, "some rows must use slots past the second"
+    save_checkpoint(wide, tmp_path / "wide.npz")
+    pooled = _imploding_cloud("cpu", capacity=2)
+    pooled.contacts.resize(spill=4 * pooled.n)
+    assert pooled.contacts.capacity * pooled.n + pooled.contacts.spill == 6 * wide.n
+    load_checkpoint(pooled, tmp_path / "wide.npz")
+    assert (pooled.neighbors.capacity, pooled.neighbors.spill) == (6, 0)
+    np.testing.assert_array_equal(pooled.neighbors.pairs(), wide.neighbors.pairs())
+    wide.step(2000)
+    pooled.step(2000)
+    np.testing.assert_array_equal(pooled.state()["position"], wide.state()["position"])

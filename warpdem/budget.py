@@ -48,9 +48,10 @@ class Estimate:
     """Derived sizes of a run, from the config alone (no device allocation).
 
     sizes, counts: distinct diameters [m] and how many particles have each; contact_time: the
-    shortest loading contact time [s]; dt [s]; skin [m]; capacity: contact slots per particle in
-    the densest packing (the most the rows grow to, the memory bound); start_capacity: the slots
-    the rows start with; device_bytes: state and contact tables at ``capacity`` (an upper bound);
+    shortest loading contact time [s]; dt [s]; skin [m]; capacity: partners of a particle in the
+    densest packing (the most a row can list: the memory bound); start_capacity: the slots of a row
+    (longer rows spill into a pool); device_bytes: state and contact tables with every row at
+    ``capacity`` (an upper bound);
     steps: of vibration (None: no run length).
     """
 

@@ -52,7 +52,7 @@ CHECKPOINT_FORMAT = 6
 #: Arrays newer than some checkpoints: absent ones start at zero (a statistics accumulator; the
 #: neighbour list's rehome flag, off in every run before spatial reordering; its balanced flag,
 #: off in every checkpoint before format 5, whose writers owned every pair by the lower index).
-ADDED_LATER = ("stats_work_slide", "nl_rehome", "nl_balanced", "pair_spill_start")
+ADDED_LATER = ("stats_work_slide", "nl_rehome", "nl_balanced")
 
 
 log = logging.getLogger(__name__)
@@ -163,12 +163,13 @@ def load_checkpoint(sim, path, *, convert_precision: bool = False) -> dict:
     columns = [stored_walls.index(w) for w in walls]
     try:
         with np.load(path) as data:
-            if "pair_partner" in data and sim.n and data["pair_partner"].shape[0] != (
-                    sim.n * sim.contacts.capacity + sim.contacts.spill):
-                # the table had grown (or the config's starting capacity differs): take the checkpoint's size
-                # (before format 6 no spill pool: every slot is in the rows)
+            if "pair_partner" in data and sim.n:
+                # the checkpoint's sizes (before format 6 no spill pool: every slot is in the rows, which could
+                # grow); resized when either differs, even if the totals agree
                 spill = int(meta.get("pair_spill", 0))
-                sim.set_contact_capacity((data["pair_partner"].shape[0] - spill) // sim.n, spill)
+                capacity = (data["pair_partner"].shape[0] - spill) // sim.n
+                if (capacity, spill) != (sim.contacts.capacity, sim.contacts.spill):
+                    sim.set_contact_capacity(capacity, spill)
             # the device order the arrays were saved in (before spatial reordering: the user's order);
             # the model is rebuilt in the user's order, so it is brought into that order first
             ids = data["particle_ids"] if "particle_ids" in data else np.arange(sim.n)

@@ -279,7 +279,8 @@ def _check(args):
         t_pw = contact_duration(m, wall_loading_stiffness(size, pm, wm))
         lines.append(f"  d = {size * 1e3:.4g} mm   {count:8d}   contact time pp {t_pp:.3g} s, wall {t_pw:.3g} s")
     free = device_free_bytes(resolved) if resolved else None
-    memory = f"at most ~{est.device_bytes / 2**20:.0f} MiB for state and contact tables (rows grown to the densest packing)"
+    memory = (f"at most ~{est.device_bytes / 2**20:.0f} MiB for state and contact tables (every particle with as many "
+              f"partners as the densest packing gives)")
     if free is not None:
         memory += f" ({free / 2**20:.0f} MiB free on {resolved})"
     lines += [
@@ -294,8 +295,8 @@ def _check(args):
         f"time step dt     {est.dt:.4g} s ({est.dt / est.contact_time:.3g} t_c)",
         f"steps per cycle  {vib.period / est.dt:.4g}" if vib.frequency > 0 else "steps per cycle  - (no vibration)",
         f"run length       {est.steps} steps",
-        f"skin, capacity   {est.skin * 1e6:.3g} um, contact rows start at {est.start_capacity} slots "
-        f"and grow as needed (at most ~{est.capacity} in the densest packing)",
+        f"skin, capacity   {est.skin * 1e6:.3g} um, contact rows of {est.start_capacity} slots, longer ones "
+        f"in a spill pool grown as needed (at most ~{est.capacity} partners in the densest packing)",
         f"device memory    {memory}",
         device_note or f"device           {resolved}" + (
             f"; on the CPU about {human_seconds(est.cpu_seconds)}" if resolved == "cpu" else ""),
