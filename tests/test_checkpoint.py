@@ -9,12 +9,15 @@ steps, before round-off can grow, to a tolerance far below what a lost contact h
 The driver test (kill during a checkpoint write) is host logic over the same calls: CPU only.
 """
 
+import zipfile
+
 import numpy as np
 import pytest
 import warp as wp
 
 import warpdem
 from warpdem.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
+from warpdem.contacts import listed_mask, slot_index
 
 from util import D
 
@@ -99,13 +102,15 @@ def test_resume_is_bitwise_identical(tmp_path, rolling, device):
     a, b = reference.state(), resumed.state()
     for key in a:
         assert np.array_equal(a[key], b[key]), key
-    assert np.array_equal(reference.contacts.pairs.tangential_force.numpy(),
-                          resumed.contacts.pairs.tangential_force.numpy())
+    # every listed contact's history (the slots beyond a row's count, never read, are saved as zeros)
+    va, vb = reference.contacts.pair_view(), resumed.contacts.pair_view()
+    np.testing.assert_array_equal(va["count"], vb["count"])
+    listed = listed_mask(va)
+    for name in ("partner", "normal_force", "overlap", "tangential_force", "sliding") + (("rolling_torque",) if rolling else ()):
+        assert np.array_equal(va[name][listed], vb[name][listed]), name
     sa, sb = reference.statistics.sample(), resumed.statistics.sample()
     assert np.array_equal(sa.dissipated_work, sb.dissipated_work)
     if rolling:
-        assert np.array_equal(reference.contacts.pairs.rolling_torque.numpy(),
-                              resumed.contacts.pairs.rolling_torque.numpy())
         assert sa.rolling_work.sum() > 0 and np.array_equal(sa.rolling_work, sb.rolling_work)
 
 
@@ -169,3 +174,25 @@ def test_trajectory_is_never_ahead_of_the_checkpoint(tmp_path, monkeypatch):
         np.testing.assert_array_equal(a.step, b.step)
         for k in range(b.n_frames):
             np.testing.assert_array_equal(a.positions[k], b.positions[k])
+
+
+def test_checkpoint_is_compressed_and_keeps_only_listed_slots(tmp_path):
+    """The file is a compressed .npz whose pair slots beyond each row's count are zero (the live tables
+    keep theirs: saving changes nothing in the simulation), so it is smaller than its arrays."""
+    sim = _agitated()
+    sim.step(3000)  # rows have shrunk and grown across rebuilds: stale values sit beyond some counts
+    before = {name: getattr(sim.contacts.pairs, name).numpy().copy() for name in ("normal_force", "tangential_force")}
+    path = save_checkpoint(sim, tmp_path / "c.npz")
+    count = sim.contacts.pairs.count.numpy()
+    index = slot_index(sim.n, sim.contacts.capacity)  # this bed spills nothing: 8 slots a row
+    assert sim.contacts.spill == 0 and count.max() <= sim.contacts.capacity
+    unused = index[~listed_mask({"partner": index, "count": count})]
+    with np.load(path) as data:
+        raw = sum(data[name].nbytes for name in data.files)
+        saved_fn, saved_ft = data["pair_normal_force"], data["pair_tangential_force"]
+        assert all(info.compress_type == zipfile.ZIP_DEFLATED for info in data.zip.infolist())
+    assert np.all(saved_fn[unused] == 0) and np.all(saved_ft[unused] == 0)
+    assert np.any(before["normal_force"][unused] != 0), "the run must leave stale history beyond some counts"
+    for name, values in before.items():
+        assert np.array_equal(getattr(sim.contacts.pairs, name).numpy(), values), name
+    assert path.stat().st_size < 0.5 * raw

@@ -7,7 +7,8 @@ positions and rebuild bookkeeping, the wall contact table, the device clock, sta
 accumulators, plus metadata: step, time, dt, config physics hash, the storage precision of the
 contact history (``history_precision``), warpdem and warp versions. Every array is saved in the
 dtype it has on the device (the history in float32 or float64), so on CPU a resumed run is
-bitwise identical to an uninterrupted one. A checkpoint resumes only into a simulation whose
+bitwise identical to an uninterrupted one. The file is a compressed .npz, with the pair table's slots
+beyond each row's count (never read) written as zeros: about 8 MB for a 60k-sphere layer. A checkpoint resumes only into a simulation whose
 history has the same storage precision: a different one is refused with a CheckpointError (the
 precision is part of the physics hash; checkpoints without the key were written in float64),
 unless the caller asks for ``convert_precision``, which casts the history on loading (logged at
@@ -31,7 +32,7 @@ import warp as wp
 from ._version import __version__
 from .config import PrecisionConfig, physics_hash
 from .contacts import LAYOUT as CONTACT_LAYOUT
-from .contacts import convert_layout
+from .contacts import convert_layout, listed_mask, slot_index
 from .errors import WarpdemError
 from .kernels.ids import WALL_NAMES
 from .stats import INTERVAL_FIELDS
@@ -78,6 +79,7 @@ def save_checkpoint(sim, path, *, extra: dict | None = None) -> Path:
     path = Path(path)
     wp.synchronize_device(sim.device)
     data = {name: arr.numpy() for name, arr in _arrays(sim).items()}
+    _clear_unused_slots(data, sim.contacts.pairs)
     meta = {
         "format": CHECKPOINT_FORMAT, "contact_layout": CONTACT_LAYOUT, "pair_capacity": sim.contacts.capacity,
         "pair_spill": sim.contacts.spill,
@@ -91,11 +93,26 @@ def save_checkpoint(sim, path, *, extra: dict | None = None) -> Path:
     data["meta"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
     tmp = path.with_name(path.name + ".tmp")
     with open(tmp, "wb") as fh:
-        np.savez(fh, **data)
+        np.savez_compressed(fh, **data)
         fh.flush()
         os.fsync(fh.fileno())
     os.replace(tmp, path)
     return path
+
+
+def _clear_unused_slots(data: dict, table, prefix: str = "pair_"):
+    """Zero, in the host copies ``data``, the slots of the pair table beyond each row's count: no kernel
+    reads them (every loop runs to the count), and zeros compress to almost nothing."""
+    count = data[f"{prefix}count"]
+    slots = table.rows * table.capacity + table.spill_capacity
+    spill = data.get(f"{prefix}spill_start")
+    index = slot_index(table.rows, table.capacity, count=count if spill is not None else None, spill_start=spill)
+    used = np.zeros(slots, dtype=bool)
+    used[index[listed_mask({"partner": index, "count": count})]] = True
+    for name, values in data.items():
+        if name.startswith(prefix) and name not in (f"{prefix}count", f"{prefix}spill_start") and len(values) == slots:
+            data[name] = values = values.copy()  # on the CPU .numpy() is the device memory itself
+            values[~used] = 0
 
 
 #: What a damaged .npz raises while it is read (truncated, overwritten, not a zip at all).
