@@ -259,11 +259,12 @@ def owns_pair(i: wp.int32, j: wp.int32, balanced: wp.int32):
 def visit_owned_partners(
     grid: CellGrid, points: wp.array(dtype=wp.vec3), radius: wp.array(dtype=wp.float64), max_radius: wp.float32,
     skin: wp.float32, box: Box, i: wp.int32, by_parity: wp.int32, old: ContactTable, fresh: ContactTable,
-    both_rows: wp.int32, listed: wp.int32,
+    both_rows: wp.int32, first: wp.int32, last: wp.int32,
 ):
     """Walk the partners row i owns (:func:`owns_pair`) within r_i + r_j + skin, periodic images
-    included; returns how many. With ``listed`` > 0, the first ``listed`` of them are also written
-    into the row of ``fresh`` with their carried history (its spill run reserved already).
+    included; returns how many. Those found as number ``first`` to ``last`` - 1 are written into
+    slots first..last-1 of the row of ``fresh`` with their carried history (a spill run must be
+    reserved before its slots are written).
 
     Visits the buckets of the cells overlapping the query sphere (radius r_i + r_max + skin)
     around the particle and around its images p_i - s L on periodic axes where the sphere
@@ -300,7 +301,7 @@ def visit_owned_partners(
                                 continue
                             cutoff = ri + wp.float32(radius[j]) + skin
                             if wp.length(q - points[j]) < cutoff:
-                                if found < listed:
+                                if found >= first and found < last:
                                     carry_history(old, fresh, i, j, contact_slot(fresh, i, found), both_rows)
                                 found += 1
     return found
@@ -331,28 +332,32 @@ def build_neighbor_list(
     """Row i of ``fresh`` := every j that row i owns (:func:`owns_pair`) with |x_i - x_j| < r_i + r_j + skin,
     with the history carried from ``old``.
 
-    Counts the row first (:func:`visit_owned_partners`); a row longer than the main block reserves
-    its excess in the spill pool (``spill_used``: the pool's slots taken, zeroed before the
-    launch), then is listed. A pool too small for the rows halts the step (NEEDED_SLOTS: the spill
-    slots needed so far; the last row to reserve sees them all) and the row keeps its main block.
+    One walk (:func:`visit_owned_partners`) lists the row's main block and counts the row; a row
+    longer than the main block then reserves its excess in the spill pool (``spill_used``: the
+    pool's slots taken, zeroed before the launch) and walks again to list the rest. A pool too
+    small for the rows halts the step (NEEDED_SLOTS: the spill slots needed so far; the last row to
+    reserve sees them all) and the row keeps its main block.
     """
     if halted(halt):  # an earlier step's rebuild did not fit: nothing runs until the host grows the pool
         return
     i = wp.tid()
     by_parity = balanced[0]
     both_rows = rehome[0]
-    n = visit_owned_partners(grid, points, radius, max_radius, skin, box, i, by_parity, old, fresh, both_rows, 0)
+    width = fresh.capacity
+    n = visit_owned_partners(grid, points, radius, max_radius, skin, box, i, by_parity, old, fresh, both_rows, 0,
+                             width)
     listed = n
-    excess = n - fresh.capacity
+    excess = n - width
     if excess > 0:
         start = wp.atomic_add(spill_used, 0, excess)
         if start + excess > fresh.spill_capacity:
             halt[HALTED] = 1
             wp.atomic_max(halt, NEEDED_SLOTS, start + excess)
-            listed = fresh.capacity
+            listed = width
         else:
             fresh.spill_start[i] = start
-    visit_owned_partners(grid, points, radius, max_radius, skin, box, i, by_parity, old, fresh, both_rows, listed)
+            visit_owned_partners(grid, points, radius, max_radius, skin, box, i, by_parity, old, fresh, both_rows,
+                                 width, n)
     fresh.count[i] = listed
 
 
