@@ -203,13 +203,12 @@ def prepare_grid_points(
 
 @wp.func
 def find_partner(table: ContactTable, row: wp.int32, partner: wp.int32):
-    """Slot of ``partner`` in ``row`` of the table, or -1."""
-    found = wp.int32(-1)
+    """Slot of ``partner`` in ``row`` of the table, or -1 (a row lists a partner at most once)."""
     for k in range(table.count[row]):
         s = contact_slot(table, row, k)
         if table.partner[s] == partner:
-            found = s
-    return found
+            return s
+    return wp.int32(-1)
 
 
 @wp.func
