@@ -47,10 +47,10 @@ ablate "${ABLATE_CASES-mixed}"
 profile "$ROOT" new "${PROFILE_CASES-mono binary mixed}"
 [ -n "$BASE" ] && profile "$BASE" base "${BASE_PROFILE_CASES-mono binary}"
 bench "$ROOT" new "$CASES" graph
+[ -n "$BASE" ] && bench "$BASE" base "$BASE_CASES" graph  # right after: the comparison survives a short LIMIT
 # what the spatial sort gains (the mixed beds are scrambled; the default never sorts)
 bench "$ROOT" new_sorted "${SORTED_CASES-mixed binary_mixed}" sorted
 bench "$ROOT" new_reference "${REFERENCE_CASES-}" reference  # the straightforward engine (graph rows: bench_new)
 bench "$ROOT" new_stats "${STATS_CASES-binary}" stats
 bench "$ROOT" new_fp64 "${FP64_CASES-binary binary_mixed}" fp64  # float64 contact-history storage
-[ -n "$BASE" ] && bench "$BASE" base "$BASE_CASES" graph
 tar czf "$OUT/perf.tar.gz" -C "$OUT" perf && rm -rf "$R"
