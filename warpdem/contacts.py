@@ -240,10 +240,6 @@ class Contacts:
         self.scratch = self._table(capacity, rolling, spill)
         self.capacity, self.spill = capacity, spill
 
-    def longest_row(self) -> int:
-        """Partners in the longest pair row (host read)."""
-        return int(self.pairs.count.numpy().max(initial=0))
-
     def permute(self, perm: wp.array, inverse: wp.array):
         """The particles moved from device index perm[s] to s (``inverse``: the new index of each old
         one): rows move with their particle, partners are renumbered, every buffer is kept (captured
