@@ -16,8 +16,8 @@ The decision is taken on the device (:func:`flag_rebuild`) so the step needs no 
 round trip; the host wraps the rebuild in ``wp.capture_if``.
 
 Rows longer than the table's main block (``capacity``) continue in its spill pool: the build
-counts a row's partners first, reserves the excess in the pool (an atomic counter) and then
-lists them (kernels.contacts.contact_slot). Overflow halts, it never truncates: when the pool
+lists a row's main block while counting its partners, and a longer row then reserves its excess
+in the pool (an atomic counter) and walks again for the rest (kernels.contacts.contact_slot). Overflow halts, it never truncates: when the pool
 cannot hold every row's excess, the slots the rebuild needed go to the ``halt`` array
 (:data:`HALTED`, :data:`NEEDED_SLOTS`), the rebuilt list is not copied into the pair table, and
 every later kernel of the step (and of the steps after it) returns at once (:func:`halted`).

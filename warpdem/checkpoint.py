@@ -8,7 +8,8 @@ accumulators, plus metadata: step, time, dt, config physics hash, the storage pr
 contact history (``history_precision``), warpdem and warp versions. Every array is saved in the
 dtype it has on the device (the history in float32 or float64), so on CPU a resumed run is
 bitwise identical to an uninterrupted one. The file is a compressed .npz, with the pair table's slots
-beyond each row's count (never read) written as zeros: about 8 MB for a 60k-sphere layer. A checkpoint resumes only into a simulation whose
+beyond each row's count (never read) written as zeros: about 11 MB for a 60k-sphere layer in a
+random packing (docs/output.md). A checkpoint resumes only into a simulation whose
 history has the same storage precision: a different one is refused with a CheckpointError (the
 precision is part of the physics hash; checkpoints without the key were written in float64),
 unless the caller asks for ``convert_precision``, which casts the history on loading (logged at
@@ -100,17 +101,17 @@ def save_checkpoint(sim, path, *, extra: dict | None = None) -> Path:
     return path
 
 
-def _clear_unused_slots(data: dict, table, prefix: str = "pair_"):
+def _clear_unused_slots(data: dict, table):
     """Zero, in the host copies ``data``, the slots of the pair table beyond each row's count: no kernel
     reads them (every loop runs to the count), and zeros compress to almost nothing."""
-    count = data[f"{prefix}count"]
+    count = data["pair_count"]
     slots = table.rows * table.capacity + table.spill_capacity
-    spill = data.get(f"{prefix}spill_start")
+    spill = data.get("pair_spill_start")
     index = slot_index(table.rows, table.capacity, count=count if spill is not None else None, spill_start=spill)
     used = np.zeros(slots, dtype=bool)
-    used[index[listed_mask({"partner": index, "count": count})]] = True
+    used[index[listed_mask({"partner": index, "count": count})]] = True  # index has a host view's shape
     for name, values in data.items():
-        if name.startswith(prefix) and name not in (f"{prefix}count", f"{prefix}spill_start") and len(values) == slots:
+        if name.startswith("pair_") and name not in ("pair_count", "pair_spill_start") and len(values) == slots:
             data[name] = values = values.copy()  # on the CPU .numpy() is the device memory itself
             values[~used] = 0
 

@@ -244,8 +244,7 @@ class NeighborList:
     def pairs(self) -> np.ndarray:
         """All listed pairs (i, j), i < j, as an int array of shape (M, 2), in this list's (device) numbering."""
         view = self.contacts.pair_view()
-        count, partner = view["count"], view["partner"]
         listed = listed_mask(view)
         rows = np.nonzero(listed)[0]
-        pairs = np.stack([rows, partner[listed].astype(np.int64)], axis=1)
+        pairs = np.stack([rows, view["partner"][listed].astype(np.int64)], axis=1)
         return np.sort(pairs, axis=1)
