@@ -82,6 +82,36 @@ def test_landing_snapshots_once_per_cycle_at_first_floor_contact(finished_run):
         assert clearance[before] > 0, (t, clearance[before])
 
 
+def _landing_polls(detector, contacts):
+    """Indices of the polls the detector calls landings."""
+    return [k for k, c in enumerate(contacts) if detector.update(c)]
+
+
+def test_loose_grains_at_take_off_and_in_flight_are_not_landings():
+    """A synthetic floor-contact series at 64 polls a cycle (min airborne 2 polls, refractory 32):
+    the layer presses 900 contacts for a quarter cycle, leaves the floor with a trickle of grains,
+    flies with a loose grain touching down now and then, and lands. Only the rise is a landing,
+    at the poll where the contacts pass 5% of the peak."""
+    from warpdem.operations import LandingDetector
+
+    def cycle():
+        pressed = [900] * 16
+        take_off = [400, 120, 30, 5, 3, 2, 0, 0]  # the last grains leave one by one
+        flight = [0] * 12 + [2, 1, 0, 0, 3] + [0] * 14  # loose grains touch the floor mid-flight
+        landing = [4, 71, 658, 905]  # first touch-down, then the impact
+        return pressed + take_off + flight + landing
+    polls = []
+    for _ in range(6):
+        polls += cycle()
+    found = _landing_polls(LandingDetector(polls_per_cycle=64), polls)
+    period = len(cycle())
+    rises = [c * period + period - 3 for c in range(6)]  # the 71-contact poll of each cycle
+    assert found == rises, (found, rises)
+    # the take-off trickle and the mid-flight grains are >= 1 contact after >= 2 airborne polls:
+    # "any contact" called them landings (the rule before 2026-12-17)
+    assert any(0 < c <= 0.05 * 905 for c in polls[24:60])
+
+
 def test_resume_after_sigkill_equals_uninterrupted(tmp_path, finished_run):
     cfg = small_config(tmp_path)
     out = tmp_path / "killed"

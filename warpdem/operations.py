@@ -12,8 +12,9 @@ container is at rest). Default operations (:func:`default_operations`) follow ``
 
 - :class:`LandingSnapshots`: polls the floor contacts 256 times a cycle; a poll is airborne when
   they are <= 5% of the most seen in the last two cycles, and the layer has landed at the first
-  poll with at least one floor contact after at least 8 airborne polls (1/32 cycle), at most once
-  per half cycle: a frame is written there;
+  poll above that after at least 8 airborne polls (1/32 cycle), at most once per half cycle: a
+  frame is written there. A few loose grains touching the floor in flight, or the last ones to
+  leave it at take-off, stay below the 5% and are not a landing;
 - :class:`PhaseSnapshots`: ``output.snapshots_per_cycle`` frames at phases j / P of every
   ``output.snapshot_every_cycles``-th cycle, at step round((c + j/P) T / dt);
 - :class:`Observables`: ``output.observables_per_cycle`` samples a cycle of container
@@ -129,20 +130,26 @@ class LandingDetector:
         self.last_landing_poll = -10**9
 
     def update(self, contacts: int) -> bool:
-        """Feed one poll; True when this poll is a landing."""
+        """Feed one poll; True when this poll is a landing.
+
+        Airborne: at most ``fraction`` of the peak contacts of the last two cycles (none while no
+        contact has been seen). A landing: the first poll above that after ``min_airborne`` airborne polls,
+        at most once per half cycle. (A rule of "any contact" took a loose grain at take-off, half a
+        cycle after a landing, for the next landing: 12 of 66 in the first 55 cycles of a 5-layer
+        layer at e = 0.7, docs/output.md.)
+        """
         self.history.append(int(contacts))
         window = self.history[-2 * self.polls_per_cycle:]
         peak = max(window)
         poll = len(self.history) - 1
+        airborne = peak > 0 and contacts <= self.fraction * peak
+        landed = contacts >= 1 and contacts > self.fraction * peak
         refractory = poll - self.last_landing_poll < self.polls_per_cycle // 2
-        if contacts >= 1 and self.airborne >= self.min_airborne and not refractory:
+        if landed and self.airborne >= self.min_airborne and not refractory:
             self.airborne = 0
             self.last_landing_poll = poll
             return True
-        if peak > 0 and contacts <= self.fraction * peak:
-            self.airborne += 1
-        else:
-            self.airborne = 0
+        self.airborne = self.airborne + 1 if airborne else 0
         return False
 
     def state_dict(self):
