@@ -304,6 +304,32 @@ def test_temporal_classification_under_noise():
     assert right == 40
 
 
+def test_temporal_response_on_the_pattern_scale_sees_f2_under_grain_noise():
+    """As on a simulated 5-layer layer (docs/analysis.md): an f/2 pattern of 4 wavelengths
+    across 64 cells whose variance is a quarter of that of fresh grain-scale noise at each landing.
+    Unsmoothed, that noise hides it (median |correlation| < 0.3, label "none"); on the pattern's
+    scale (a Gaussian of lambda / 8) it is f/2, and noise alone stays "none"."""
+    from warpdem.analysis.heightfield import HeightField
+    from warpdem.analysis.temporal import pattern_smoothing
+
+    n = 64
+    base = cosines(n, [(4, 0), (0, 4)])
+    base = base / base.std()
+    rng = np.random.default_rng(7)
+    grains = lambda: 2.0 * rng.normal(size=base.shape)  # noqa: E731  (variance 4 against the pattern's 1)
+    landings = [base * (-1) ** c + grains() for c in range(12)]
+    raw = temporal_response(landings)
+    assert raw.label == "none" and abs(raw.lag1) < 0.3 and abs(raw.lag2) < 0.3, raw
+    fields = [HeightField.from_array(z, (1.0, 1.0), True) for z in landings]
+    sigma = pattern_smoothing(fields)
+    assert abs(sigma - n / 4 / 8) < 0.5, sigma  # lambda / 8 = 2 cells: the peak is found under the noise
+    r = temporal_response(landings, smooth=sigma)
+    assert r.label == "f/2" and r.lag1 < -0.7 and r.lag2 > 0.7, r
+    noise = [grains() for _ in range(12)]
+    fields = [HeightField.from_array(z, (1.0, 1.0), True) for z in noise]
+    assert temporal_response(noise, smooth=pattern_smoothing(fields)).label == "none"
+
+
 def test_worked_example_photograph():
     """The worked example of docs/analysis.md: a lit, noisy photograph of hexagons."""
     from warpdem.analysis.pattern import analyze_field

@@ -183,6 +183,12 @@ def test_analyze_writes_one_row_per_landing_with_units(finished_run):
     assert summary["count"] == landings and sum(summary["labels"].values()) == landings
     # 3 cycles of 4 phase frames (+ t = 0): every phase has >= 3 cycles for the temporal response
     assert len(summary["temporal_response_by_phase"]) == 4
+    # landing to landing: no earlier landing for the first row, a correlation in [-1, 1] after it
+    with h5py.File(out / "analysis.h5") as h:
+        lag1 = h["landings/correlation_lag1"][()]
+    assert np.isnan(lag1[0]) and np.all(np.abs(lag1[1:]) <= 1.0 + 1e-12)
+    response = summary["temporal_response_of_landings"]
+    assert (response is None) == (landings < 3)
 
 
 def test_report_is_self_contained_html_with_plots_and_renders(finished_run):

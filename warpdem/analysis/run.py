@@ -6,11 +6,14 @@
   extension and surface peak-to-valley [m], Q2/Q4/Q6, symmetry label, network metrics
   (nodes, total angles, mean angle [deg], complete cells, mean edges per cell, p_max; NaN, with
   the wavelength, for frames labelled flat or disordered), the label's significance and margin,
-  wavelengths across the box (``few_wavelengths`` = 1 below 5), the robust vertical amplitude;
+  wavelengths across the box (``few_wavelengths`` = 1 below 5), the robust vertical amplitude,
+  and (landing frames) the correlation of the surface with the landing 1 and 2 before, on the
+  pattern's scale (``correlation_lag1/2``: about -1 / +1 for an f/2 pattern);
 - ``analysis.h5`` group ``segregation`` (runs with several species): per landing frame the
   volume-fraction profiles, species centre-of-mass heights and the Lacey index;
 - ``summary.json``: medians over the landings, the temporal response of the phase frames
-  (per phase, over successive cycles) and the labels' counts.
+  (per phase, over successive cycles) and of the landings (landing to landing), and the labels'
+  counts.
 """
 
 from __future__ import annotations
@@ -31,7 +34,7 @@ from .heightfield import height_field
 from .pattern import analyze_field
 from .segregation import lacey_index_auto, segregation_profile
 from .symmetry import FLAT_RMS_D
-from .temporal import temporal_response
+from .temporal import correlation, pattern_smoothing, smoothed, temporal_response
 
 COLUMNS = [
     ("step", "1"), ("time", "s"), ("cycle", "1"), ("phase", "1"), ("wavelength", "m"), ("wavelength_quantised", "m"),
@@ -43,6 +46,9 @@ COLUMNS = [
     # threshold, wavelengths across the box and the < 5 flag, the robust vertical amplitude
     ("significance", "1"), ("label_margin", "1"), ("wavelengths_across", "1"), ("few_wavelengths", "1"),
     ("vertical_extension_robust", "m"), ("peak_to_valley_robust", "m"),
+    # the surface against the one 1 and 2 analysed frames earlier, on the pattern's scale
+    # (warpdem.analysis.temporal): about -1 / +1 at the landings of an f/2 pattern
+    ("correlation_lag1", "1"), ("correlation_lag2", "1"),
 ]
 
 
@@ -113,13 +119,20 @@ def analyze_frames(positions, info, *, frequency, resolution=None, frames="landi
         resolution = int(math.ceil(info["edges"][0] / float(np.max(info["diameter"]))))
     kind = np.asarray(info["kind"])
     select = {"landing": kind == 1, "phase": kind == 0, "all": np.ones_like(kind, bool)}[frames]
-    rows, profiles = [], []
+    rows, profiles, fields = [], [], []
     for k in np.flatnonzero(select):
-        row, _, seg = analyze_frame(np.asarray(positions[k], dtype=np.float64), info, resolution)
+        row, field, seg = analyze_frame(np.asarray(positions[k], dtype=np.float64), info, resolution)
         cycle = float(info["time"][k] * frequency)
         row.update(step=int(info["step"][k]), time=float(info["time"][k]), cycle=cycle, phase=cycle % 1.0)
         rows.append(row)
         profiles.append(seg)
+        fields.append(field)
+    landing_response = None
+    if frames == "landing":
+        landing_response = _frame_correlations(rows, fields)
+    else:  # successive rows are frames of different phases: no temporal meaning
+        for row in rows:
+            row.update(correlation_lag1=float("nan"), correlation_lag2=float("nan"))
     temporal = _temporal(positions, info, resolution)
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
@@ -130,6 +143,7 @@ def analyze_frames(positions, info, *, frequency, resolution=None, frames="landi
         "labels": dict(Counter(r["label"] for r in rows)),
         "median": medians,
         "units": dict(COLUMNS), "temporal_response_by_phase": temporal,
+        "temporal_response_of_landings": landing_response,
         "energy": energy,  # J; W_slide (sliding friction) is a part of W_diss, W_shear (Eq. 17) is not
     }
     return rows, profiles, summary
@@ -162,6 +176,23 @@ def analyze_run(run_dir, *, resolution=None, frames="landing") -> Path:
     return out
 
 
+def _response(fields) -> dict:
+    """Temporal response of successive height fields, correlated on their pattern's scale."""
+    r = temporal_response([f.z for f in fields], smooth=pattern_smoothing(fields), periodic=fields[0].periodic)
+    return {"lag1": r.lag1, "lag2": r.lag2, "lag4": r.lag4, "label": r.label}
+
+
+def _frame_correlations(rows, fields):
+    """Fill each row's correlation_lag1/2 (NaN where there is no earlier frame) and return the
+    temporal response of the whole sequence (None for fewer than 3 frames)."""
+    sigma = pattern_smoothing(fields)
+    z = [smoothed(f.z, sigma, f.periodic) for f in fields]
+    for i, row in enumerate(rows):
+        for lag in (1, 2):
+            row[f"correlation_lag{lag}"] = correlation(z[i], z[i - lag]) if i >= lag else float("nan")
+    return {**_response(fields), "frames": len(fields)} if len(fields) >= 3 else None
+
+
 def _temporal(positions, info, resolution):
     """Temporal response per snapshot phase, over the cycles (phase frames only)."""
     result = {}
@@ -172,9 +203,8 @@ def _temporal(positions, info, resolution):
         if len(idx) < 3:
             continue
         fields = [height_field(positions[k].astype(np.float64), info["diameter"], info["edges"][:2], resolution,
-                               periodic=info["periodic"]).z for k in idx]
-        r = temporal_response(fields)
-        result[f"{ph:.4f}"] = {"lag1": r.lag1, "lag2": r.lag2, "lag4": r.lag4, "label": r.label, "cycles": len(idx)}
+                               periodic=info["periodic"]) for k in idx]
+        result[f"{ph:.4f}"] = {**_response(fields), "cycles": len(idx)}
     return result
 
 

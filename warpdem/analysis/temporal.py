@@ -1,10 +1,22 @@
-"""Temporal response of a pattern from snapshots at the same phase of successive cycles."""
+"""Temporal response of a pattern from snapshots at the same phase of successive cycles.
+
+Simulated layers need the fields smoothed to the pattern's scale first: at one cell per grain,
+each snapshot's grain-scale roughness is new noise that dominates the variance. On a 5-layer
+layer with a clear f/2 pattern (docs/analysis.md, "Calibration on simulated layers") the raw
+landing-to-landing correlations were -0.18 / +0.25 (lag 1 / 2); smoothed with a Gaussian of
+lambda / 8 (:func:`pattern_smoothing`) they were -0.76 / +0.86.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import ndimage
+
+from .heightfield import HeightField
+from .pattern import NODE_SMOOTH
+from .spectrum import radial_spectrum
 
 #: A correlation above this counts as "repeats", below minus this as "inverts".
 THRESHOLD = 0.5
@@ -12,7 +24,8 @@ THRESHOLD = 0.5
 
 @dataclass(frozen=True)
 class TemporalResponse:
-    """Mean normalised correlation of mean-removed height fields 1, 2 and 4 cycles apart, and a label.
+    """Median normalised correlation of mean-removed height fields 1, 2 and 4 cycles apart (the
+    median, so that a transient shorter than half the run, or a stray frame, does not set it), and a label.
 
     label: "f/2" (lag 1 inverts or fails to repeat, lag 2 repeats), "f/4" (lags 1 and 2 do not
     repeat, lag 4 repeats), "f" (lag 1 repeats), "none" otherwise or with too few snapshots.
@@ -24,20 +37,45 @@ class TemporalResponse:
     label: str
 
 
-def _corr(a, b):
+def correlation(a, b) -> float:
+    """Normalised correlation of two mean-removed fields (0 when either is constant)."""
     a = a - a.mean()
     b = b - b.mean()
     denom = np.sqrt(np.sum(a * a) * np.sum(b * b))
     return float(np.sum(a * b) / denom) if denom > 0 else 0.0
 
 
-def temporal_response(fields) -> TemporalResponse:
-    """``fields``: sequence of (ny, nx) height arrays [m], one per cycle, all at the same phase."""
-    z = [np.asarray(f, float) for f in fields]
+def smoothed(z: np.ndarray, sigma: float, periodic=(True, True)) -> np.ndarray:
+    """``z`` convolved with a Gaussian of ``sigma`` cells (wrapped on periodic axes; 0: ``z`` itself)."""
+    z = np.asarray(z, float)
+    if sigma <= 0:
+        return z
+    modes = ["wrap" if periodic[1] else "nearest", "wrap" if periodic[0] else "nearest"]  # axes (y, x)
+    return ndimage.gaussian_filter(z, sigma, mode=modes)
+
+
+def pattern_smoothing(fields: list[HeightField]) -> float:
+    """Gaussian width [cells] for correlating ``fields`` on their pattern's scale: NODE_SMOOTH
+    (1/8) of the median spectral-peak wavelength of the fields, whether or not the peak is a
+    significant pattern; 0 when no field has a peak."""
+    if not fields:
+        return 0.0
+    wavelengths = [radial_spectrum(f).wavelength for f in fields]
+    wavelengths = [w for w in wavelengths if np.isfinite(w) and w > 0]
+    if not wavelengths:
+        return 0.0
+    return float(NODE_SMOOTH * np.median(wavelengths) / min(fields[0].spacing))
+
+
+def temporal_response(fields, *, smooth: float = 0.0, periodic=(True, True)) -> TemporalResponse:
+    """``fields``: sequence of (ny, nx) height arrays [m], one per cycle, all at the same phase
+    (or successive landings). ``smooth``: Gaussian width [cells] applied to each field first
+    (:func:`pattern_smoothing`; ``periodic`` (x, y) wraps it)."""
+    z = [smoothed(f, smooth, periodic) for f in fields]
 
     def lag(n):
-        values = [_corr(z[i], z[i + n]) for i in range(len(z) - n)]
-        return float(np.mean(values)) if values else float("nan")
+        values = [correlation(z[i], z[i + n]) for i in range(len(z) - n)]
+        return float(np.median(values)) if values else float("nan")
 
     c1, c2, c4 = lag(1), lag(2), lag(4)
     if np.isfinite(c1) and c1 >= THRESHOLD:
