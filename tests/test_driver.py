@@ -134,6 +134,27 @@ def test_resume_after_sigkill_equals_uninterrupted(tmp_path, finished_run):
         np.testing.assert_array_equal(a["observables/com_height/value"][()], b["observables/com_height/value"][()])
 
 
+def test_sigterm_stops_cleanly_with_a_resume_hint_and_the_run_resumes(tmp_path, finished_run):
+    """A batch system's SIGTERM at the end of a job: exit status 143, the files closed, the log
+    and stderr say where it stopped and how to continue, and --resume finishes the same run."""
+    cfg = small_config(tmp_path)
+    out = tmp_path / "terminated"
+    cmd = [sys.executable, "-m", "warpdem.cli", "run", str(cfg), "--out", str(out), "--quiet"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 300
+    while not (out / "checkpoint.npz").exists() and time.time() < deadline:
+        time.sleep(0.2)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 143, err
+    assert "terminated (SIGTERM)" in err and f"warpdem run --resume {out}" in err
+    assert "interrupted at step" in (out / "log.txt").read_text()
+    assert main(["run", "--resume", str(out), "--quiet"]) == 0
+    with h5py.File(out / "trajectory.h5md") as a, h5py.File(finished_run / "trajectory.h5md") as b:
+        np.testing.assert_array_equal(a["particles/all/position/step"][()], b["particles/all/position/step"][()])
+
+
 def test_resume_refuses_changed_physics(finished_run, capsys):
     assert main(["run", "--resume", str(finished_run), "--set", "gravity=5.0", "--quiet"]) == 1
     assert "physics config differs" in capsys.readouterr().err

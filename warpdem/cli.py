@@ -10,7 +10,9 @@ from __future__ import annotations
 import argparse
 import logging
 import math
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from .errors import ConfigError, MissingExtraError, ParticleInputError, WarpdemError
@@ -138,15 +140,16 @@ def main(argv=None) -> int:
             raise
         print(f"warpdem: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         if args.debug:
             raise
         hint = ""
         if args.command == "run":
             folder = args.resume or args.out or "runs/<name>"
             hint = f"; continue from the last checkpoint with: warpdem run --resume {folder}"
-        print(f"warpdem: interrupted{hint}", file=sys.stderr)
-        return 130
+        terminated = isinstance(exc, Terminated)
+        print(f"warpdem: {'terminated (SIGTERM)' if terminated else 'interrupted'}{hint}", file=sys.stderr)
+        return 143 if terminated else 130
     except (WarpdemError, OSError) as exc:
         if args.debug:
             raise
@@ -197,7 +200,26 @@ def _quiet_warp(debug=False):
         wp.config.log_level = wp.LOG_WARNING
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (what a batch system sends at the end of a job's walltime), handled as Ctrl-C is:
+    the run logs where it stopped and closes its files; ``warpdem run --resume`` continues it."""
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated()
+
+
 def _run(args, parser):
+    if threading.current_thread() is not threading.main_thread():  # only the main thread takes signals
+        return _start_run(args, parser)
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        return _start_run(args, parser)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _start_run(args, parser):
     from .config import load_config
     from .driver import Run
 
