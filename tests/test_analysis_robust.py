@@ -83,6 +83,47 @@ def test_disordered_frame_has_no_wavelength():
     assert np.isnan(row["wavelength"]) and np.isnan(row["nodes"]) and np.isnan(row["p_max"])
 
 
+def _landings_of(surfaces):
+    """Frames of a 2-layer grid layer (64 x 64 grains of D) whose top grains sit at ``surfaces``
+    [in D], one landing a cycle at 40 Hz: (positions, info) for ``analyze_frames``."""
+    n = surfaces[0].shape[0]
+    g = (np.arange(n) + 0.5) * D
+    X, Y = np.meshgrid(g, g)
+    bottom = np.column_stack([X.ravel(), Y.ravel(), np.full(n * n, 0.5 * D)])
+    positions = [np.concatenate([bottom, np.column_stack([X.ravel(), Y.ravel(), (1.5 + 0.5 * z.ravel()) * D])])
+                 for z in surfaces]
+    info = _info(np.full(2 * n * n, D), (n * D, n * D))
+    c = np.arange(len(surfaces))
+    info.update(step=1000 * c, time=(c + 0.7) / 40.0, kind=np.ones(len(c), int), phase=np.full(len(c), 0.7))
+    return positions, info
+
+
+def test_a_disordered_surface_that_inverts_at_each_landing_is_an_isotropic_pattern():
+    """As in the simulated 5-layer layers (docs/analysis.md): a ring-shaped spectrum (an isotropic
+    band-limited field, 6 wavelengths across) inverting at each landing under fresh grain noise of
+    4x its variance. One frame cannot tell it from noise ("disordered"); with its neighbours it is
+    "isotropic", with the ring's wavelength. The same frames without the persistence stay
+    disordered, with no wavelength."""
+    from warpdem.analysis.run import analyze_frames
+
+    rng = np.random.default_rng(8)
+    n, k0 = 64, 6.0
+    ring = _bandlimited(n, rng, k0, 1.0)
+    pattern = [0.5 * ring * (-1) ** c + rng.normal(size=(n, n)) for c in range(8)]
+    positions, info = _landings_of(pattern)
+    rows, _, summary = analyze_frames(positions, info, frequency=40.0)
+    labels = [r["label"] for r in rows]
+    assert labels[0] == "disordered" and labels[1:].count("isotropic") >= 6, labels
+    lam = [r["wavelength"] for r in rows if r["label"] == "isotropic"]
+    assert np.median(lam) == pytest.approx(n * D / k0, rel=0.1), lam
+    assert all(r["few_wavelengths"] == 0.0 for r in rows if r["label"] == "isotropic")
+    assert summary["temporal_response_of_landings"]["label"] == "f/2"
+    noise = [0.5 * _bandlimited(n, rng, k0, 1.0) + rng.normal(size=(n, n)) for _ in range(8)]
+    rows, _, summary = analyze_frames(*_landings_of(noise), frequency=40.0)
+    assert [r["label"] for r in rows].count("isotropic") == 0 and all(np.isnan(r["wavelength"]) for r in rows)
+    assert summary["temporal_response_of_landings"]["label"] == "none"
+
+
 # ---------------------------------------------------------------- 3, 4: node finding
 def test_find_nodes_enforces_its_separation():
     n = 40

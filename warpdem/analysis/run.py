@@ -34,7 +34,7 @@ from .heightfield import height_field
 from .pattern import analyze_field
 from .segregation import lacey_index_auto, segregation_profile
 from .symmetry import FLAT_RMS_D
-from .temporal import correlation, pattern_smoothing, smoothed, temporal_response
+from .temporal import THRESHOLD, correlation, pattern_smoothing, smoothed, temporal_response
 
 COLUMNS = [
     ("step", "1"), ("time", "s"), ("cycle", "1"), ("phase", "1"), ("wavelength", "m"), ("wavelength_quantised", "m"),
@@ -87,13 +87,16 @@ def _frequency(f):
     return float(cfg["vibration"]["frequency"])
 
 
-def analyze_frame(position, info, resolution):
+def analyze_frame(position, info, resolution, subharmonic=False):
+    """One frame's row of ``landings.csv``, its height field and segregation profile
+    (``subharmonic``: see :func:`~warpdem.analysis.pattern.analyze_field`)."""
     d, s = info["diameter"], info["species"]
     lengths = info["edges"][:2]
     hf = height_field(position, d, lengths, resolution, periodic=info["periodic"])
     # flat threshold 0.05 of the smallest diameter (as before); flat/disordered frames: NaN
     # wavelength and network metrics, so that the medians skip them
-    pattern = analyze_field(hf, flat_rms=FLAT_RMS_D * float(np.min(d)), rms=float(hf.z.std()))
+    pattern = analyze_field(hf, flat_rms=FLAT_RMS_D * float(np.min(d)), rms=float(hf.z.std()),
+                            subharmonic=subharmonic)
     amp = vertical_amplitude(position, d, hf)
     row = pattern.row()
     row.update(vertical_extension=amp.extension, peak_to_valley=amp.peak_to_valley,
@@ -120,7 +123,8 @@ def analyze_frames(positions, info, *, frequency, resolution=None, frames="landi
     kind = np.asarray(info["kind"])
     select = {"landing": kind == 1, "phase": kind == 0, "all": np.ones_like(kind, bool)}[frames]
     rows, profiles, fields = [], [], []
-    for k in np.flatnonzero(select):
+    chosen = np.flatnonzero(select)
+    for k in chosen:
         row, field, seg = analyze_frame(np.asarray(positions[k], dtype=np.float64), info, resolution)
         cycle = float(info["time"][k] * frequency)
         row.update(step=int(info["step"][k]), time=float(info["time"][k]), cycle=cycle, phase=cycle % 1.0)
@@ -130,6 +134,12 @@ def analyze_frames(positions, info, *, frequency, resolution=None, frames="landi
     landing_response = None
     if frames == "landing":
         landing_response = _frame_correlations(rows, fields)
+        for i, row in enumerate(rows):  # disordered, but inverting within two landings: an isotropic pattern
+            inverts = any(row[f"correlation_lag{lag}"] <= -THRESHOLD for lag in (1, 2))  # NaN: False
+            if row["label"] == "disordered" and inverts:
+                again, _, _ = analyze_frame(np.asarray(positions[chosen[i]], dtype=np.float64), info, resolution,
+                                            subharmonic=True)
+                row.update(again)
     else:  # successive rows are frames of different phases: no temporal meaning
         for row in rows:
             row.update(correlation_lag1=float("nan"), correlation_lag2=float("nan"))

@@ -30,7 +30,10 @@ FLAT_RMS_ABS = 1e-12
 ALPHA = 0.002
 #: Labels from fewer wavelengths than this across the box are flagged (``few_wavelengths``).
 MIN_WAVELENGTHS = 5.0
-PATTERNS = ("stripes", "squares", "hexagons", "mixed")
+#: "isotropic" is never given by :func:`symmetry` (one frame cannot tell it from band-limited
+#: noise): ``analyze_field(subharmonic=True)`` gives it to a "disordered" frame whose surface
+#: inverts at the next landing or the one after (warpdem.analysis.run).
+PATTERNS = ("stripes", "squares", "hexagons", "mixed", "isotropic")
 
 
 @dataclass(frozen=True)

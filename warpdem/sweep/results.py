@@ -269,7 +269,8 @@ def fit_inverse(frequency, wavelength):
 
 
 MARKERS = {"flat": ("o", "0.6"), "squares": ("s", "tab:blue"), "stripes": ("|", "tab:green"),
-           "hexagons": ("h", "tab:red"), "mixed": ("D", "tab:purple"), "disordered": ("x", "k")}
+           "hexagons": ("h", "tab:red"), "mixed": ("D", "tab:purple"), "isotropic": ("*", "tab:brown"),
+           "disordered": ("x", "k")}
 
 
 def plot_pattern_map(agg, path):
