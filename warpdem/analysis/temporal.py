@@ -3,8 +3,8 @@
 Simulated layers need the fields smoothed to the pattern's scale first: at one cell per grain,
 each snapshot's grain-scale roughness is new noise that dominates the variance. On a 5-layer
 layer with a clear f/2 pattern (docs/analysis.md, "Calibration on simulated layers") the raw
-landing-to-landing correlations were -0.18 / +0.25 (lag 1 / 2); smoothed with a Gaussian of
-lambda / 8 (:func:`pattern_smoothing`) they were -0.76 / +0.86.
+landing-to-landing correlations were -0.26 / +0.31 (lag 1 / 2); smoothed with a Gaussian of
+lambda / 8 (:func:`pattern_smoothing`) they were -0.89 / +0.93.
 """
 
 from __future__ import annotations
