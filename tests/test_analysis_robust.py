@@ -113,7 +113,7 @@ def test_a_disordered_surface_that_inverts_at_each_landing_is_an_isotropic_patte
     positions, info = _landings_of(pattern)
     rows, _, summary = analyze_frames(positions, info, frequency=40.0)
     labels = [r["label"] for r in rows]
-    assert labels[0] == "disordered" and labels[1:].count("isotropic") >= 6, labels
+    assert labels.count("isotropic") >= 7, labels  # the first too: it inverts against the next
     lam = [r["wavelength"] for r in rows if r["label"] == "isotropic"]
     assert np.median(lam) == pytest.approx(n * D / k0, rel=0.1), lam
     assert all(r["few_wavelengths"] == 0.0 for r in rows if r["label"] == "isotropic")

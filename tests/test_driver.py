@@ -88,8 +88,8 @@ def _landing_polls(detector, contacts):
 
 
 def test_loose_grains_at_take_off_and_in_flight_are_not_landings():
-    """A synthetic floor-contact series at 64 polls a cycle (min airborne 2 polls, refractory 32):
-    the layer presses 900 contacts for a quarter cycle, leaves the floor with a trickle of grains,
+    """A synthetic floor-contact series for a detector of 64 polls a cycle (min airborne 2 polls,
+    refractory 32), in flights of 59 polls: the layer presses 900 contacts for a quarter cycle, leaves the floor with a trickle of grains,
     flies with a loose grain touching down now and then, and lands. Only the rise is a landing,
     at the poll where the contacts pass 5% of the peak."""
     from warpdem.operations import LandingDetector
@@ -107,9 +107,20 @@ def test_loose_grains_at_take_off_and_in_flight_are_not_landings():
     period = len(cycle())
     rises = [c * period + period - 3 for c in range(6)]  # the 71-contact poll of each cycle
     assert found == rises, (found, rises)
-    # the take-off trickle and the mid-flight grains are >= 1 contact after >= 2 airborne polls:
-    # "any contact" called them landings (the rule before 2026-12-17)
-    assert any(0 < c <= 0.05 * 905 for c in polls[24:60])
+
+
+def test_a_flight_of_over_two_cycles_is_measured_against_its_landing_not_its_loose_grains():
+    """Flights near 2.3 cycles (f/4 territory): the peak of the last two cycles would be the loose
+    grains of the flight itself, and a stray contact would pass 5% of it; the peak of four
+    cycles is the landing's."""
+    from warpdem.operations import LandingDetector
+
+    pressed, take_off, landing = [900] * 16, [400, 120, 30, 5, 3, 0], [4, 71, 658, 905]
+    flight = ([0] * 20 + [3, 2, 0, 1]) * 6 + [0] * 8  # 152 polls (2.4 cycles of 64), loose grains all along
+    one = pressed + take_off + flight + landing
+    found = _landing_polls(LandingDetector(polls_per_cycle=64), one * 4)
+    rises = [c * len(one) + len(one) - 3 for c in range(4)]
+    assert found == rises, (found, rises)
 
 
 def test_resume_after_sigkill_equals_uninterrupted(tmp_path, finished_run):

@@ -496,3 +496,14 @@ def test_cycle_peak_skips_the_first_cycle_and_takes_the_median_of_the_cycles_pea
     assert cycle_peak(t[:80], v[:80], f) == 100.0  # under two whole cycles after the first: the largest sample
     assert temporal_majority({"0.0": {"label": "none"}, "0.5": {"label": "none"}, "0.75": {"label": "f/2"}}) == "f/2"
     assert temporal_majority({"0.0": {"label": "none"}}) == "none" and temporal_majority({}) == "none"
+
+
+def test_a_point_without_phase_frames_takes_the_landings_temporal_response():
+    from warpdem.sweep.results import temporal_label
+
+    landings = {"lag1": -0.9, "lag2": 0.9, "lag4": 0.9, "label": "f/2", "frames": 30}
+    assert temporal_label({"temporal_response_by_phase": {}, "temporal_response_of_landings": landings}) == "f/2"
+    by_phase = {"0.5": {"label": "f"}}
+    assert temporal_label({"temporal_response_by_phase": by_phase, "temporal_response_of_landings": landings}) == "f"
+    assert temporal_label({"temporal_response_by_phase": {}, "temporal_response_of_landings": None}) == "none"
+    assert temporal_label({}) == "none"  # summaries written before the landings' response existed

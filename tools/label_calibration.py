@@ -6,7 +6,8 @@ For each run folder: runs ``warpdem analyze`` on its landing frames (``analyze_r
 landings from ``--from-cycle`` on (after the transient), and prints one line: landings, label
 counts, medians of Q2 / Q4 / Q6, the significance (above 1: a pattern) and the spectral-peak
 wavelength [in grain diameters and across the box], and the landing-to-landing temporal response
-twice: on the raw top surface and smoothed to the pattern's scale (what ``warpdem analyze`` uses).
+twice: on the raw top surface and smoothed to the pattern's scale (what ``warpdem analyze`` uses;
+the smoothing width here comes from the kept landings, analyze's from all of them).
 The wavelength here is the spectral peak of every frame, labelled a pattern or not (``analyze``
 reports it only for patterns). ``--csv`` writes the lines as a table.
 """
@@ -48,7 +49,8 @@ def calibrate(run_dir: Path, from_cycle: float) -> dict:
     raw = temporal_response([f.z for f in fields])
     sigma = pattern_smoothing(fields)
     smooth = temporal_response([f.z for f in fields], smooth=sigma, periodic=periodic)
-    wavelength = float(np.median([radial_spectrum(f).wavelength for f in fields])) if fields else math.nan
+    peaks = [w for w in (radial_spectrum(f).wavelength for f in fields) if np.isfinite(w)]
+    wavelength = float(np.median(peaks)) if peaks else math.nan
 
     def median(name):
         return float(np.nanmedian([float(r[name]) for r in rows])) if rows else math.nan

@@ -7,7 +7,8 @@ their top surface as ``warpdem analyze`` does (one cell per largest diameter, th
 highest-grain surface) and draws two rows: the raw surface and the surface smoothed with the
 Gaussian ``warpdem analyze`` correlates on (``pattern_smoothing``: 1/8 of the spectral-peak
 wavelength). Each panel is titled with its cycle, its label as ``warpdem analyze`` gives it (``isotropic``
-when the smoothed surface inverts within two landings) and its correlation with the landing before.
+when the smoothed surface inverts against a landing up to two before or after it, among
+those read) and its correlation with the landing before.
 An f/2 pattern shows in the lower row as peaks and valleys that swap from one landing to the next.
 """
 
@@ -25,6 +26,7 @@ import yaml  # noqa: E402
 
 from warpdem.analysis.heightfield import height_field  # noqa: E402
 from warpdem.analysis.pattern import analyze_field  # noqa: E402
+from warpdem.analysis.symmetry import FLAT_RMS_D  # noqa: E402
 from warpdem.analysis.temporal import THRESHOLD, correlation, pattern_smoothing, smoothed  # noqa: E402
 from warpdem.h5md import Trajectory  # noqa: E402
 
@@ -56,9 +58,10 @@ def main(argv=None):
     extent = (0, lengths[0] / d.max(), 0, lengths[1] / d.max())
     for col, i in enumerate(shown):
         # as warpdem analyze labels it: a surface inverting within two landings is a pattern
-        earlier = [smooth[i - lag] for lag in (1, 2) if i - lag >= 0]
-        inverts = any(correlation(smooth[i], z) <= -THRESHOLD for z in earlier)
-        label = analyze_field(fields[i], diameter=float(d.max()), subharmonic=inverts).label
+        around = [smooth[j] for j in (i - 2, i - 1, i + 1, i + 2) if 0 <= j < len(smooth)]
+        inverts = any(correlation(smooth[i], z) <= -THRESHOLD for z in around)
+        label = analyze_field(fields[i], flat_rms=FLAT_RMS_D * float(np.min(d)), rms=float(fields[i].z.std()),
+                              subharmonic=inverts).label
         for row, (z, name) in enumerate(((fields[i].z, "raw"), (smooth[i], f"smoothed {sigma:.1f} cells"))):
             ax = axes[row, col]
             ax.imshow((z - z.mean()) / d.max(), origin="lower", extent=extent, cmap="viridis")

@@ -11,7 +11,7 @@ Triggers count steps of the vibration clock; a "cycle" is one drive period (1e4 
 container is at rest). Default operations (:func:`default_operations`) follow ``output``:
 
 - :class:`LandingSnapshots`: polls the floor contacts 256 times a cycle; a poll is airborne when
-  they are <= 5% of the most seen in the last two cycles, and the layer has landed at the first
+  they are <= 5% of the most seen in the last four cycles, and the layer has landed at the first
   poll above that after at least 8 airborne polls (1/32 cycle), at most once per half cycle: a
   frame is written there. A few loose grains touching the floor in flight, or the last ones to
   leave it at take-off, stay below the 5% and are not a landing;
@@ -35,6 +35,10 @@ from .h5md import LANDING, PHASE
 
 LANDING_POLLS_PER_CYCLE = 256
 LANDING_FRACTION = 0.05
+#: Cycles over which the landing detector takes the peak floor contacts: longer than any flight
+#: (flight = 2T near Gamma 6.36, validation.md B), so a layer in the air is measured against its last
+#: landing, not against the loose grains of its flight.
+LANDING_PEAK_CYCLES = 4
 #: Observables sampled by :class:`Observables`, with their units.
 OBSERVABLE_UNITS = {"container_displacement": "m", "drive_phase": "1", "kinetic_translational": "J",
                     "kinetic_rotational": "J", "com_height": "m", "floor_clearance": "m", "floor_contacts": "1"}
@@ -132,14 +136,15 @@ class LandingDetector:
     def update(self, contacts: int) -> bool:
         """Feed one poll; True when this poll is a landing.
 
-        Airborne: at most ``fraction`` of the peak contacts of the last two cycles (none while no
+        Airborne: at most ``fraction`` of the peak contacts of the last LANDING_PEAK_CYCLES (4) cycles
+        (longer than any flight, f/4 ones included; none while no
         contact has been seen). A landing: the first poll above that after ``min_airborne`` airborne polls,
         at most once per half cycle. (A rule of "any contact" took a loose grain at take-off, half a
         cycle after a landing, for the next landing: 12 of 66 in the first 55 cycles of a 5-layer
         layer at e = 0.7, docs/output.md.)
         """
         self.history.append(int(contacts))
-        window = self.history[-2 * self.polls_per_cycle:]
+        window = self.history[-LANDING_PEAK_CYCLES * self.polls_per_cycle:]
         peak = max(window)
         poll = len(self.history) - 1
         airborne = peak > 0 and contacts <= self.fraction * peak
@@ -153,7 +158,7 @@ class LandingDetector:
         return False
 
     def state_dict(self):
-        return {"history": self.history[-2 * self.polls_per_cycle:], "airborne": self.airborne,
+        return {"history": self.history[-LANDING_PEAK_CYCLES * self.polls_per_cycle:], "airborne": self.airborne,
                 "since_landing": len(self.history) - self.last_landing_poll}
 
     def load_state_dict(self, state):

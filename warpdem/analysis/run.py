@@ -7,8 +7,10 @@
   (nodes, total angles, mean angle [deg], complete cells, mean edges per cell, p_max; NaN, with
   the wavelength, for frames labelled flat or disordered), the label's significance and margin,
   wavelengths across the box (``few_wavelengths`` = 1 below 5), the robust vertical amplitude,
-  and (landing frames) the correlation of the surface with the landing 1 and 2 before, on the
-  pattern's scale (``correlation_lag1/2``: about -1 / +1 for an f/2 pattern);
+  and (landing frames, also with ``--frames all``) the correlation of the surface with the
+  landing 1 and 2 before, on the pattern's scale (``correlation_lag1/2``: about -1 / +1 for an
+  f/2 pattern); a landing labelled disordered that inverts against a landing up to two before
+  or after it is labelled ``isotropic`` and measured as a pattern;
 - ``analysis.h5`` group ``segregation`` (runs with several species): per landing frame the
   volume-fraction profiles, species centre-of-mass heights and the Lacey index;
 - ``summary.json``: medians over the landings, the temporal response of the phase frames
@@ -131,18 +133,15 @@ def analyze_frames(positions, info, *, frequency, resolution=None, frames="landi
         rows.append(row)
         profiles.append(seg)
         fields.append(field)
-    landing_response = None
-    if frames == "landing":
-        landing_response = _frame_correlations(rows, fields)
-        for i, row in enumerate(rows):  # disordered, but inverting within two landings: an isotropic pattern
-            inverts = any(row[f"correlation_lag{lag}"] <= -THRESHOLD for lag in (1, 2))  # NaN: False
-            if row["label"] == "disordered" and inverts:
-                again, _, _ = analyze_frame(np.asarray(positions[chosen[i]], dtype=np.float64), info, resolution,
-                                            subharmonic=True)
-                row.update(again)
-    else:  # successive rows are frames of different phases: no temporal meaning
-        for row in rows:
-            row.update(correlation_lag1=float("nan"), correlation_lag2=float("nan"))
+    for row in rows:  # phase frames: successive ones are at different phases, no temporal meaning
+        row.update(correlation_lag1=float("nan"), correlation_lag2=float("nan"))
+    landing = [i for i, k in enumerate(chosen) if kind[k] == 1]  # the landing rows, in time order
+    landing_response = _frame_correlations([rows[i] for i in landing], [fields[i] for i in landing])
+    for n, i in enumerate(landing):  # disordered, but inverting against a landing within two: isotropic
+        if rows[i]["label"] == "disordered" and _inverts(rows, landing, n):
+            again, _, _ = analyze_frame(np.asarray(positions[chosen[i]], dtype=np.float64), info, resolution,
+                                        subharmonic=True)
+            rows[i].update(again)
     temporal = _temporal(positions, info, resolution)
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
@@ -190,6 +189,14 @@ def _response(fields) -> dict:
     """Temporal response of successive height fields, correlated on their pattern's scale."""
     r = temporal_response([f.z for f in fields], smooth=pattern_smoothing(fields), periodic=fields[0].periodic)
     return {"lag1": r.lag1, "lag2": r.lag2, "lag4": r.lag4, "label": r.label}
+
+
+def _inverts(rows, landing, n) -> bool:
+    """Whether landing number ``n`` (``rows[landing[n]]``) correlates at most -THRESHOLD with a
+    landing up to two before or after it (NaN, at either end: no)."""
+    before = [rows[landing[n]][f"correlation_lag{lag}"] for lag in (1, 2)]
+    after = [rows[landing[n + lag]][f"correlation_lag{lag}"] for lag in (1, 2) if n + lag < len(landing)]
+    return any(c <= -THRESHOLD for c in before + after)
 
 
 def _frame_correlations(rows, fields):

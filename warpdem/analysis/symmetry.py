@@ -32,7 +32,7 @@ ALPHA = 0.002
 MIN_WAVELENGTHS = 5.0
 #: "isotropic" is never given by :func:`symmetry` (one frame cannot tell it from band-limited
 #: noise): ``analyze_field(subharmonic=True)`` gives it to a "disordered" frame whose surface
-#: inverts at the next landing or the one after (warpdem.analysis.run).
+#: inverts against a landing up to two before or after it (warpdem.analysis.run).
 PATTERNS = ("stripes", "squares", "hexagons", "mixed", "isotropic")
 
 

@@ -103,7 +103,7 @@ def point_row(folder, config, task) -> dict:
         "frequency": vib.frequency, "f_star": vib.frequency * math.sqrt(h / g) if h and g > 0 else math.nan,
         "drive_amplitude": vib.amplitude, "layer_depth": h if h else math.nan,
         "label": _majority(summary.get("labels") or {}, "no_landing"), "landings": int(summary.get("count") or 0),
-        "temporal": temporal_majority(summary.get("temporal_response_by_phase") or {}),
+        "temporal": temporal_label(summary),
         "wavelength": _num(median.get("wavelength")), "amplitude": _num(median.get("peak_to_valley")),
         **peaks, "steps": steps, "attempts": 1, "wall_time": math.nan, "error": "",
     })
@@ -129,6 +129,16 @@ def cycle_peak(time, values, frequency) -> float:
         if len(whole) >= 2:
             return float(np.median([v[cycle == c].max() for c in whole]))
     return float(v.max())
+
+
+def temporal_label(summary: dict) -> str:
+    """A point's temporal response: the majority over the snapshot phases, or, without phase
+    frames (``output.snapshots_per_cycle: 0``), that of the landings (landing to landing)."""
+    by_phase = summary.get("temporal_response_by_phase") or {}
+    if by_phase:
+        return temporal_majority(by_phase)
+    landings = summary.get("temporal_response_of_landings")
+    return landings["label"] if landings else "none"
 
 
 def temporal_majority(temporal: dict) -> str:
