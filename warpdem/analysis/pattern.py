@@ -18,7 +18,7 @@ from scipy.spatial import QhullError
 from .heightfield import HeightField
 from .network import NetworkMetrics, find_nodes, network_metrics
 from .spectrum import SpectrumResult, detrended, radial_spectrum
-from .symmetry import MIN_WAVELENGTHS, SymmetryResult, symmetry
+from .symmetry import SymmetryResult, symmetry
 
 #: Node finding on the pattern's own scale: window radius lambda/2, Gaussian smoothing lambda/8,
 #: prominence 0.5 standard deviations of the smoothed field above its mean.
@@ -88,14 +88,11 @@ def analyze_field(field: HeightField, *, diameter: float | None = None, flat_rms
     ``diameter`` [m]: grain diameter for the flatness thresholds (default: the field's).
     ``subharmonic``: the frames around this one show its surface inverting within two landings
     (an f/2 or f/4 response, warpdem.analysis.run); a "disordered" frame is then an ``isotropic``
-    pattern, one with a wavelength and no orientational order, and is measured as a pattern.
+    pattern (:func:`~warpdem.analysis.symmetry.symmetry`), measured as a pattern.
     """
     spec = radial_spectrum(field)
-    sym = symmetry(spec, rms=rms, flat_rms=flat_rms, diameter=diameter if diameter is not None else field.diameter)
-    if subharmonic and sym.label == "disordered" and math.isfinite(spec.wavelength):
-        across = spec.wavelengths_across
-        sym = dataclasses.replace(sym, label="isotropic", margin=NAN,
-                                  few_wavelengths=bool(math.isfinite(across) and across < MIN_WAVELENGTHS))
+    sym = symmetry(spec, rms=rms, flat_rms=flat_rms, diameter=diameter if diameter is not None else field.diameter,
+                   subharmonic=subharmonic)
     nodes, net = np.zeros((0, 2)), None
     if sym.is_pattern and math.isfinite(spec.wavelength):
         nodes = nodes_of(field, spec.wavelength)

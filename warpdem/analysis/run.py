@@ -89,18 +89,14 @@ def _frequency(f):
     return float(cfg["vibration"]["frequency"])
 
 
-def analyze_frame(position, info, resolution, subharmonic=False):
-    """One frame's row of ``landings.csv``, its height field and segregation profile
-    (``subharmonic``: see :func:`~warpdem.analysis.pattern.analyze_field`)."""
+def analyze_frame(position, info, resolution):
+    """One frame's row of ``landings.csv`` (without its time and correlation columns), its height
+    field and segregation profile."""
     d, s = info["diameter"], info["species"]
     lengths = info["edges"][:2]
     hf = height_field(position, d, lengths, resolution, periodic=info["periodic"])
-    # flat threshold 0.05 of the smallest diameter (as before); flat/disordered frames: NaN
-    # wavelength and network metrics, so that the medians skip them
-    pattern = analyze_field(hf, flat_rms=FLAT_RMS_D * float(np.min(d)), rms=float(hf.z.std()),
-                            subharmonic=subharmonic)
     amp = vertical_amplitude(position, d, hf)
-    row = pattern.row()
+    row = _pattern_row(hf, d)
     row.update(vertical_extension=amp.extension, peak_to_valley=amp.peak_to_valley,
                vertical_extension_robust=amp.extension_robust, peak_to_valley_robust=amp.peak_to_valley_robust)
     seg = None
@@ -110,6 +106,13 @@ def analyze_frame(position, info, resolution, subharmonic=False):
     else:
         row["lacey_index"] = float("nan")
     return row, hf, seg
+
+
+def _pattern_row(hf, diameters, subharmonic=False) -> dict:
+    """The height field's columns of a row: flat threshold 0.05 of the smallest diameter (as
+    before); flat/disordered frames get NaN wavelength and network metrics, so the medians skip them."""
+    return analyze_field(hf, flat_rms=FLAT_RMS_D * float(np.min(diameters)), rms=float(hf.z.std()),
+                         subharmonic=subharmonic).row()
 
 
 def analyze_frames(positions, info, *, frequency, resolution=None, frames="landing", energy=None):
@@ -139,9 +142,7 @@ def analyze_frames(positions, info, *, frequency, resolution=None, frames="landi
     landing_response = _frame_correlations([rows[i] for i in landing], [fields[i] for i in landing])
     for n, i in enumerate(landing):  # disordered, but inverting against a landing within two: isotropic
         if rows[i]["label"] == "disordered" and _inverts(rows, landing, n):
-            again, _, _ = analyze_frame(np.asarray(positions[chosen[i]], dtype=np.float64), info, resolution,
-                                        subharmonic=True)
-            rows[i].update(again)
+            rows[i].update(_pattern_row(fields[i], info["diameter"], subharmonic=True))
     temporal = _temporal(positions, info, resolution)
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
@@ -185,9 +186,12 @@ def analyze_run(run_dir, *, resolution=None, frames="landing") -> Path:
     return out
 
 
-def _response(fields) -> dict:
-    """Temporal response of successive height fields, correlated on their pattern's scale."""
-    r = temporal_response([f.z for f in fields], smooth=pattern_smoothing(fields), periodic=fields[0].periodic)
+def _response(fields, sigma=None) -> dict:
+    """Temporal response of successive height fields, correlated on their pattern's scale
+    (``sigma`` [cells]: the smoothing, if already known)."""
+    if sigma is None:
+        sigma = pattern_smoothing(fields)
+    r = temporal_response([f.z for f in fields], smooth=sigma, periodic=fields[0].periodic)
     return {"lag1": r.lag1, "lag2": r.lag2, "lag4": r.lag4, "label": r.label}
 
 
@@ -207,7 +211,7 @@ def _frame_correlations(rows, fields):
     for i, row in enumerate(rows):
         for lag in (1, 2):
             row[f"correlation_lag{lag}"] = correlation(z[i], z[i - lag]) if i >= lag else float("nan")
-    return {**_response(fields), "frames": len(fields)} if len(fields) >= 3 else None
+    return {**_response(fields, sigma), "frames": len(fields)} if len(fields) >= 3 else None
 
 
 def _temporal(positions, info, resolution):

@@ -30,9 +30,9 @@ FLAT_RMS_ABS = 1e-12
 ALPHA = 0.002
 #: Labels from fewer wavelengths than this across the box are flagged (``few_wavelengths``).
 MIN_WAVELENGTHS = 5.0
-#: "isotropic" is never given by :func:`symmetry` (one frame cannot tell it from band-limited
-#: noise): ``analyze_field(subharmonic=True)`` gives it to a "disordered" frame whose surface
-#: inverts against a landing up to two before or after it (warpdem.analysis.run).
+#: "isotropic" only with ``subharmonic=True`` (one frame cannot tell it from band-limited noise):
+#: warpdem.analysis.run gives it to a "disordered" landing whose surface inverts against a landing
+#: up to two before or after it.
 PATTERNS = ("stripes", "squares", "hexagons", "mixed", "isotropic")
 
 
@@ -137,7 +137,8 @@ def angular_significance(spectrum: SpectrumResult, alpha: float = ALPHA) -> floa
 
 
 def symmetry(spectrum: SpectrumResult, *, rms: float | None = None, flat_rms: float | None = None,
-             diameter: float | None = None, grain_rms: float | None = None) -> SymmetryResult:
+             diameter: float | None = None, grain_rms: float | None = None,
+             subharmonic: bool = False) -> SymmetryResult:
     """Q2, Q4, Q6 of the peak shell, the significance of the peak and a label.
 
     ``rms`` [m]: surface roughness (default: of the detrended field, ``spectrum.rms``).
@@ -145,6 +146,8 @@ def symmetry(spectrum: SpectrumResult, *, rms: float | None = None, flat_rms: fl
     at or below it the layer is flat (default ``FLAT_RMS_D`` = 0.05 diameters, or 1e-12 m with no
     diameter known); ``grain_rms`` [m]: a field with no significant peak is flat at or below it,
     disordered above (default ``GRAIN_RMS_D`` = 0.3 diameters; 0 with no diameter known).
+    ``subharmonic``: the frames around this one show its surface inverting within two landings
+    (warpdem.analysis.run); a "disordered" frame with a spectral peak is then ``isotropic``.
     """
     if rms is None:
         rms = spectrum.rms
@@ -171,6 +174,8 @@ def symmetry(spectrum: SpectrumResult, *, rms: float | None = None, flat_rms: fl
     else:
         label = _classify(q[2], q[4], q[6])
         margin = _margin((q[2], q[4], q[6]))
+    if subharmonic and label == "disordered" and np.isfinite(spectrum.wavelength):
+        label, margin = "isotropic", float("nan")  # a wavelength, no orientational order
     across = spectrum.wavelengths_across
     few = bool(label in PATTERNS and np.isfinite(across) and across < MIN_WAVELENGTHS)
     return SymmetryResult(q2=q[2], q4=q[4], q6=q[6], label=label, rms=float(rms), significance=float(significance),
