@@ -124,6 +124,31 @@ def test_a_disordered_surface_that_inverts_at_each_landing_is_an_isotropic_patte
     assert summary["temporal_response_of_landings"]["label"] == "none"
 
 
+def test_from_cycle_takes_the_summary_over_the_settled_pattern_and_keeps_every_row():
+    """Six landings of the start's square lattice (16 waves across), then six of an f/2 stripe
+    pattern (8 waves): from cycle 6 on, the summary sees only the stripes, their wavelength and
+    their inversion; the table keeps all twelve landings."""
+    from warpdem.analysis.run import analyze_frames
+
+    n = 64
+    start = [0.6 * pattern("squares", n, 16) for _ in range(6)]
+    stripes = [0.6 * pattern("stripes", n, 8) * (-1) ** c for c in range(6)]
+    positions, info = _landings_of(start + stripes)  # landing c at cycle c + 0.7
+    rows, _, every = analyze_frames(positions, info, frequency=40.0)
+    assert every["labels"] == {"squares": 6, "stripes": 6} and every["from_cycle"] == 0.0
+    assert every["median"]["wavelength"] < 0.9 * n * D / 8  # the lattice pulls the median down
+    rows, _, settled = analyze_frames(positions, info, frequency=40.0, from_cycle=6)
+    assert len(rows) == 12 and settled["count"] == 6 and settled["frames_before"] == 6
+    assert settled["labels"] == {"stripes": 6}
+    assert settled["median"]["wavelength"] == pytest.approx(n * D / 8, rel=0.02)
+    assert settled["temporal_response_of_landings"]["label"] == "f/2"
+    assert settled["temporal_response_of_landings"]["frames"] == 6
+    _, _, none = analyze_frames(positions, info, frequency=40.0, from_cycle=12)
+    assert none["count"] == 0 and none["labels"] == {} and none["temporal_response_of_landings"] is None
+    with pytest.raises(ValueError, match="from_cycle must be a number of drive cycles >= 0, got -1"):
+        analyze_frames(positions, info, frequency=40.0, from_cycle=-1)
+
+
 # ---------------------------------------------------------------- 3, 4: node finding
 def test_find_nodes_enforces_its_separation():
     n = 40

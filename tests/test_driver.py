@@ -221,6 +221,17 @@ def test_analyze_writes_one_row_per_landing_with_units(finished_run):
     assert np.isnan(lag1[0]) and np.all(np.abs(lag1[1:]) <= 1.0 + 1e-12)
     response = summary["temporal_response_of_landings"]
     assert (response is None) == (landings < 3)
+    # --from-cycle: the summary over the landings from that cycle on, the table unchanged
+    cycles = np.array([float(r[2]) for r in rows[1:]])
+    assert main(["analyze", str(finished_run), "--from-cycle", "1.5"]) == 0
+    later = json.loads((out / "summary.json").read_text())
+    assert later["count"] == np.count_nonzero(cycles >= 1.5) < landings and later["from_cycle"] == 1.5
+    with open(out / "landings.csv") as fh:
+        assert list(csv.reader(fh)) == rows
+    with pytest.raises(SystemExit) as bad:
+        main(["analyze", str(finished_run), "--from-cycle", "-1"])
+    assert bad.value.code == 2
+    assert main(["analyze", str(finished_run)]) == 0  # the module's run as the other tests expect it
 
 
 def test_report_is_self_contained_html_with_plots_and_renders(finished_run):

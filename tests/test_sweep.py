@@ -101,6 +101,8 @@ def test_chain_expands_up_then_down_per_other_axis_and_seed():
     ({"axes": {"vibration.gamma": [1.0]}, "chain": "vibration.frequency"},
      "sweep.chain.axis: 'vibration.frequency' is not one of the axes"),
     ({"axes": {"vibration.gamma": [1.0, 1.0]}}, "two points have the same parameters"),
+    ({"analysis": {"from_cycles": 3}}, "sweep.analysis.from_cycles: not an analysis setting (frames, from_cycle)"),
+    ({"analysis": {"from_cycle": -1}}, "sweep.analysis.from_cycle: from_cycle must be a number of drive cycles >= 0"),
 ])
 def test_bad_sweep_files_give_one_line_errors_naming_the_key(data, message):
     with pytest.raises(ConfigError) as err:
@@ -294,6 +296,35 @@ def test_a_point_that_ran_to_its_end_but_lost_its_record_is_only_analysed(swept)
         for k in ("positions", "velocities", "angular_velocities", "diameters", "species"):
             np.testing.assert_array_equal(z[k], final[k])
     assert table(out / "results.csv") == table(swept["cluster"].folder / "results.csv")
+
+
+def test_changed_analysis_settings_reanalyse_a_finished_point_without_running_it_again(tmp_path):
+    """A sweep file whose analysis.from_cycle changes: the rerun analyses the finished point again
+    (its summary now over the frames from that cycle on) and leaves its run alone."""
+    def point(from_cycle):
+        return load_sweep(sweep_file(tmp_path, name="settle", axes={"vibration.gamma": [2.0]}, repeats=None,
+                                     points=None, set={"output.snapshots_per_cycle": 40, "output.observables_per_cycle": 64},
+                                     analysis={"frames": "phase", "from_cycle": from_cycle}))
+
+    out = tmp_path / "out"
+    first = run_sweep(point(0), out, device="cpu", quiet=True)
+    folder = out / "points" / "gamma-2"
+    record = read_record(folder)
+    assert first.finished == 1 and record["analysis"] == {"frames": "phase", "from_cycle": 0.0}
+    every = record["row"]["landings"]
+    assert every >= 4, every  # phase frames at 0, 0.025, ... cycles
+    run_bytes = {name: (folder / name).read_bytes() for name in ("trajectory.h5md", "config.yaml", "checkpoint.npz")}
+
+    later = run_sweep(point(0.05), out, device="cpu", quiet=True)
+    record = read_record(folder)
+    summary = json.loads((folder / "analysis" / "summary.json").read_text())
+    assert later.skipped == 0 and later.finished == 1 and record["analysis"]["from_cycle"] == 0.05
+    assert summary["from_cycle"] == 0.05 and summary["count"] + summary["frames_before"] == every
+    assert 0 < record["row"]["landings"] == summary["count"] < every
+    assert {name: (folder / name).read_bytes() for name in run_bytes} == run_bytes  # not run again
+    with open(folder / "analysis" / "landings.csv") as fh:
+        assert sum(1 for _ in fh) - 1 == every  # the table keeps every frame
+    assert run_sweep(point(0.05), out, device="cpu", quiet=True).skipped == 1
 
 
 def test_killing_the_driver_loses_no_finished_point_and_the_rerun_resumes(tmp_path):

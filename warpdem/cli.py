@@ -39,6 +39,17 @@ def _bounded_int(low, high):
     return parse
 
 
+def _drive_cycles(text):
+    """A number of drive cycles >= 0 (argparse type)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (value >= 0 and value != float("inf")):
+        raise argparse.ArgumentTypeError(f"{text} is not a number of cycles >= 0")
+    return value
+
+
 def _parser():
     from ._version import __version__
 
@@ -63,6 +74,9 @@ def _parser():
     analyze.add_argument("--frames", choices=["landing", "phase", "all"], default="landing")
     analyze.add_argument("--resolution", type=_bounded_int(8, 4096), default=None,
                          help="height-field cells along x (8-4096; default: box edge / largest diameter)")
+    analyze.add_argument("--from-cycle", type=_drive_cycles, default=0.0, metavar="C",
+                         help="summary (labels, medians, temporal response) over the frames from drive "
+                              "cycle C on; the tables keep every frame (default 0)")
     render = sub.add_parser("render", parents=[common], help="off-screen PNG renders of a run's frames")
     render.add_argument("run_dir")
     render.add_argument("--frames", choices=["landing", "phase", "all", "last"], default="last")
@@ -131,7 +145,8 @@ def main(argv=None) -> int:
         if args.command == "analyze":
             from .analysis.run import analyze_run
 
-            folder = analyze_run(args.run_dir, resolution=args.resolution, frames=args.frames)
+            folder = analyze_run(args.run_dir, resolution=args.resolution, frames=args.frames,
+                                 from_cycle=args.from_cycle)
             print(f"analysis written: {folder}")
             return 0
         return _run(args, parser)

@@ -15,7 +15,8 @@
   volume-fraction profiles, species centre-of-mass heights and the Lacey index;
 - ``summary.json``: medians over the landings, the temporal response of the phase frames
   (per phase, over successive cycles) and of the landings (landing to landing), and the labels'
-  counts.
+  counts; with ``--from-cycle C`` all of these are taken over the frames from drive cycle C on
+  (the settled pattern), while the tables keep every frame.
 """
 
 from __future__ import annotations
@@ -115,14 +116,18 @@ def _pattern_row(hf, diameters, subharmonic=False) -> dict:
                          subharmonic=subharmonic).row()
 
 
-def analyze_frames(positions, info, *, frequency, resolution=None, frames="landing", energy=None):
+def analyze_frames(positions, info, *, frequency, resolution=None, frames="landing", energy=None,
+                   from_cycle=0.0):
     """Analyse frames given as arrays; returns (rows, segregation profiles, summary).
 
     ``positions``: indexable by frame, (N, 3) [m] each; ``info``: diameter, species, edges [m],
     periodic (x, y), and per frame step, time [s], kind (0 phase, 1 landing), phase;
     ``frequency`` [Hz]; ``frames``: "landing", "phase" or "all"; ``energy``: the run's final
-    cumulative energy terms [J] (or None), copied into the summary.
+    cumulative energy terms [J] (or None), copied into the summary; ``from_cycle``: the summary
+    (counts, medians, temporal responses) takes the frames from this drive cycle on, the rows are
+    every frame.
     """
+    from_cycle = check_from_cycle(from_cycle)
     if resolution is None:
         resolution = int(math.ceil(info["edges"][0] / float(np.max(info["diameter"]))))
     kind = np.asarray(info["kind"])
@@ -139,18 +144,24 @@ def analyze_frames(positions, info, *, frequency, resolution=None, frames="landi
     for row in rows:  # phase frames: successive ones are at different phases, no temporal meaning
         row.update(correlation_lag1=float("nan"), correlation_lag2=float("nan"))
     landing = [i for i, k in enumerate(chosen) if kind[k] == 1]  # the landing rows, in time order
-    landing_response = _frame_correlations([rows[i] for i in landing], [fields[i] for i in landing])
+    sigma = _frame_correlations([rows[i] for i in landing], [fields[i] for i in landing])
     for n, i in enumerate(landing):  # disordered, but inverting against a landing within two: isotropic
         if rows[i]["label"] == "disordered" and _inverts(rows, landing, n):
             rows[i].update(_pattern_row(fields[i], info["diameter"], subharmonic=True))
-    temporal = _temporal(positions, info, resolution)
+    settled = [r["cycle"] >= from_cycle for r in rows]
+    kept = [r for r, s in zip(rows, settled) if s]
+    settled_landings = [i for i in landing if settled[i]]
+    landing_response = _sequence_response([fields[i] for i in settled_landings],
+                                          sigma if settled_landings == landing else None)
+    temporal = _temporal(positions, info, resolution, first_time=from_cycle / frequency if frequency > 0 else 0.0)
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        medians = {name: float(np.nanmedian([r[name] for r in rows])) if rows else None
+        medians = {name: float(np.nanmedian([r[name] for r in kept])) if kept else None
                    for name, _ in COLUMNS if name not in ("label", "step", "time", "cycle", "phase")}
     summary = {
-        "frames": frames, "count": len(rows), "resolution": resolution,
-        "labels": dict(Counter(r["label"] for r in rows)),
+        "frames": frames, "from_cycle": from_cycle, "count": len(kept), "frames_before": len(rows) - len(kept),
+        "resolution": resolution,
+        "labels": dict(Counter(r["label"] for r in kept)),
         "median": medians,
         "units": dict(COLUMNS), "temporal_response_by_phase": temporal,
         "temporal_response_of_landings": landing_response,
@@ -159,15 +170,25 @@ def analyze_frames(positions, info, *, frequency, resolution=None, frames="landi
     return rows, profiles, summary
 
 
-def analyze_run(run_dir, *, resolution=None, frames="landing") -> Path:
-    """Analyse the frames of a run folder (``frames``: "landing", "phase" or "all"); returns the output folder."""
+def check_from_cycle(from_cycle) -> float:
+    """``from_cycle`` as a float >= 0 [drive cycles], or a ValueError that says what was given."""
+    if isinstance(from_cycle, bool) or not isinstance(from_cycle, (int, float)) or not from_cycle >= 0 \
+            or not math.isfinite(from_cycle):
+        raise ValueError(f"from_cycle must be a number of drive cycles >= 0, got {from_cycle!r}")
+    return float(from_cycle)
+
+
+def analyze_run(run_dir, *, resolution=None, frames="landing", from_cycle=0.0) -> Path:
+    """Analyse the frames of a run folder (``frames``: "landing", "phase" or "all"; the summary over
+    the frames from drive cycle ``from_cycle`` on); returns the output folder."""
+    from_cycle = check_from_cycle(from_cycle)
     run_dir = Path(run_dir)
     out = run_dir / "analysis"
     f, positions, info = _read(run_dir)  # before the folder: a broken copy leaves no empty analysis/
     out.mkdir(exist_ok=True)
     try:
         rows, profiles, summary = analyze_frames(positions, info, frequency=_frequency(f), resolution=resolution,
-                                                 frames=frames, energy=_energy_summary(f))
+                                                 frames=frames, energy=_energy_summary(f), from_cycle=from_cycle)
     finally:
         f.close()
     _write_csv(out / "landings.csv", rows)
@@ -204,20 +225,25 @@ def _inverts(rows, landing, n) -> bool:
 
 
 def _frame_correlations(rows, fields):
-    """Fill each row's correlation_lag1/2 (NaN where there is no earlier frame) and return the
-    temporal response of the whole sequence (None for fewer than 3 frames)."""
-    sigma = pattern_smoothing(fields)
+    """Fill each row's correlation_lag1/2 (NaN where there is no earlier frame); returns the
+    smoothing [cells] it used."""
+    sigma = pattern_smoothing(fields) if fields else 0.0
     z = [smoothed(f.z, sigma, f.periodic) for f in fields]
     for i, row in enumerate(rows):
         for lag in (1, 2):
             row[f"correlation_lag{lag}"] = correlation(z[i], z[i - lag]) if i >= lag else float("nan")
+    return sigma
+
+
+def _sequence_response(fields, sigma=None):
+    """The temporal response of successive frames, with their count (None for fewer than 3)."""
     return {**_response(fields, sigma), "frames": len(fields)} if len(fields) >= 3 else None
 
 
-def _temporal(positions, info, resolution):
-    """Temporal response per snapshot phase, over the cycles (phase frames only)."""
+def _temporal(positions, info, resolution, first_time=0.0):
+    """Temporal response per snapshot phase, over the cycles from ``first_time`` [s] on (phase frames only)."""
     result = {}
-    phase_frames = np.flatnonzero(info["kind"] == 0)
+    phase_frames = np.flatnonzero((info["kind"] == 0) & (np.asarray(info["time"]) >= first_time - 1e-12))
     phases = np.round(info["phase"][phase_frames], 3) % 1.0  # snapshot phases are exact to ~dt/T
     for ph in np.unique(phases):
         idx = phase_frames[phases == ph]

@@ -55,7 +55,7 @@ def tasks_of(sweep: Sweep, out: Path, device=None, busy_timeout=3600.0) -> list[
         tasks.append({
             "name": p.name, "folder": str((out / "points" / p.name).resolve()), "mapping": p.mapping, "key": p.key,
             "seed": p.seed, "params": p.params, "branch": p.branch, "device": device or sweep.device,
-            "retries": sweep.retries, "frames": sweep.frames, "continue_from": p.previous, "layer_depth": h,
+            "retries": sweep.retries, "frames": sweep.frames, "from_cycle": sweep.from_cycle, "continue_from": p.previous, "layer_depth": h,
             "busy_timeout": busy_timeout,
         })
     return tasks

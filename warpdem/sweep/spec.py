@@ -84,12 +84,32 @@ class Sweep:
     retries: int = 1
     device: str | None = None
     frames: str = "landing"
+    from_cycle: float = 0.0  # drive cycles: the analysis summary takes the frames from this cycle on
     slurm: dict = field(default_factory=dict)
     source: str = ""  # the sweep file's text (copied into the sweep folder)
     path: Path | None = None
 
 
 # ---------------------------------------------------------------- loading
+def _analysis(analysis) -> tuple[str, float]:
+    """The sweep file's ``analysis`` section: (frames, from_cycle)."""
+    from ..analysis.run import check_from_cycle
+
+    if not isinstance(analysis, dict):
+        raise ConfigError("sweep.analysis: must be a mapping (frames, from_cycle)")
+    unknown = sorted(set(analysis) - {"frames", "from_cycle"})
+    if unknown:
+        raise ConfigError(f"sweep.analysis.{unknown[0]}: not an analysis setting (frames, from_cycle)")
+    frames = analysis.get("frames", "landing")
+    if frames not in ("landing", "phase", "all"):
+        raise ConfigError(f"sweep.analysis.frames: must be landing, phase or all, got {frames!r}")
+    try:
+        from_cycle = check_from_cycle(analysis.get("from_cycle", 0.0))
+    except ValueError as exc:
+        raise ConfigError(f"sweep.analysis.from_cycle: {exc}") from None
+    return frames, from_cycle
+
+
 def load_sweep(path) -> Sweep:
     """Parse and expand a sweep file; raises ConfigError naming the sweep key path."""
     path = Path(path)
@@ -146,10 +166,7 @@ def expand(data: dict, base_dir=".", default_name="sweep") -> Sweep:
     retries = data.get("retries", 1)
     if not isinstance(retries, int) or isinstance(retries, bool) or not 0 <= retries <= 100:
         raise ConfigError(f"sweep.retries: must be an integer in [0, 100], got {retries!r}")
-    analysis = data.get("analysis") or {}
-    frames = analysis.get("frames", "landing") if isinstance(analysis, dict) else None
-    if frames not in ("landing", "phase", "all"):
-        raise ConfigError(f"sweep.analysis.frames: must be landing, phase or all, got {frames!r}")
+    frames, from_cycle = _analysis(data.get("analysis") or {})
     slurm = data.get("slurm") or {}
     if not isinstance(slurm, dict):
         raise ConfigError("sweep.slurm: must be a mapping (docs/sweeps.md)")
@@ -197,7 +214,8 @@ def expand(data: dict, base_dir=".", default_name="sweep") -> Sweep:
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
         raise ConfigError(f"sweep: two points have the same parameters ({dup[0]}): remove the duplicate")
-    return Sweep(name=name, points=points, axes=order, retries=retries, device=device, frames=frames, slurm=slurm)
+    return Sweep(name=name, points=points, axes=order, retries=retries, device=device, frames=frames,
+                 from_cycle=from_cycle, slurm=slurm)
 
 
 def _base(base, base_dir: Path) -> dict:

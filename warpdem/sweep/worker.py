@@ -67,16 +67,17 @@ def run_point(task: dict, previous: dict | None = None) -> dict:
     """Run (or resume, or skip) one point; returns {name, status, folder, skipped}.
 
     ``task``: name, folder (absolute), mapping (the config), key (Point.key), seed, device
-    (None: the config's), retries, frames (analysis), continue_from (a chain point: start from
+    (None: the config's), retries, frames and from_cycle (analysis), continue_from (a chain point: start from
     ``previous``'s final state), busy_timeout [s] (wait for another process holding the point).
-    Never raises for a failing point: the failure is recorded in point.json.
+    Never raises for a failing point: the failure is recorded in point.json. A finished point
+    whose analysis settings differ from the task's is analysed again, not run again.
     """
     folder = Path(task["folder"])
     folder.mkdir(parents=True, exist_ok=True)
     deadline = time.monotonic() + float(task.get("busy_timeout", 3600.0))
     while True:
         record = read_record(folder)
-        if record and record.get("status") == "finished" and record.get("point_hash") == task["key"]:
+        if _ran(record, task) and record.get("analysis") == analysis_settings(task):
             return _reply(task, record, skipped=True)
         try:
             lock = PointLock(folder)
@@ -92,12 +93,44 @@ def run_point(task: dict, previous: dict | None = None) -> dict:
     propagate, runs.propagate = runs.propagate, False
     try:
         record = read_record(folder)  # the other process may have finished it meanwhile
-        if record and record.get("status") == "finished" and record.get("point_hash") == task["key"]:
-            return _reply(task, record, skipped=True)
+        if _ran(record, task):
+            if record.get("analysis") == analysis_settings(task):
+                return _reply(task, record, skipped=True)
+            return _reply(task, _reanalyse(task, folder, record))
         return _reply(task, _attempts(task, folder, previous))
     finally:
         runs.propagate = propagate
         lock.release()
+
+
+def analysis_settings(task) -> dict:
+    """The analysis settings a point's result row was made with (kept in point.json)."""
+    return {"frames": task.get("frames", "landing"), "from_cycle": float(task.get("from_cycle", 0.0))}
+
+
+def _ran(record, task) -> bool:
+    """Whether ``record`` is this point's, finished (its result may have other analysis settings)."""
+    return bool(record) and record.get("status") == "finished" and record.get("point_hash") == task["key"]
+
+
+def _reanalyse(task, folder, record):
+    """A finished point analysed again with the task's analysis settings (the run is not touched)."""
+    from ..analysis.run import analyze_run
+    from ..config import SimulationConfig
+    from .results import point_row
+
+    settings = analysis_settings(task)
+    try:
+        analyze_run(folder, **settings)
+        row = point_row(folder, SimulationConfig.from_mapping(copy.deepcopy(task["mapping"])), task)
+    except Exception as exc:  # the run is finished and kept: record why its new analysis failed
+        return _fail(task, folder, (record.get("errors") or [])
+                     + [f"{_now()} analysis with {settings}: {type(exc).__name__}: {exc}"],
+                     record.get("attempts", 1), record.get("wall_time", 0.0))
+    row["wall_time"] = record.get("wall_time", row["wall_time"])
+    record = {**record, "row": row, "analysis": settings, "reanalysed_at": _now()}
+    write_record(folder, record)
+    return record
 
 
 def _reply(task, record, skipped=False):
@@ -147,7 +180,7 @@ def _attempts(task, folder, previous):
             device, resumed = _run_folder(folder, config, task.get("device"))
             from ..analysis.run import analyze_run
 
-            analyze_run(folder, frames=task.get("frames", "landing"))
+            analyze_run(folder, **analysis_settings(task))
             from .results import point_row
 
             row = point_row(folder, config, task)
@@ -155,7 +188,8 @@ def _attempts(task, folder, previous):
             row["wall_time"] = total
             record = {"name": task["name"], "status": "finished", "point_hash": task["key"], "attempts": attempt,
                       "resumed": resumed, "errors": errors, "wall_time": total, "started_at": started,
-                      "finished_at": _now(), "params": task.get("params"), "row": row, "continuation": continuation,
+                      "finished_at": _now(), "params": task.get("params"), "row": row, "analysis": analysis_settings(task),
+                      "continuation": continuation,
                       "provenance": _safe_provenance(task, config, device)}
             write_record(folder, record)
             return record
