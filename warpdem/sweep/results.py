@@ -326,13 +326,14 @@ def plot_pattern_map(agg, path):
 
 
 def plot_wavelength(agg, path, fits_path):
-    """Wavelength and amplitude against f per Gamma, with lambda = c / f fits (written to fits_path)."""
+    """Wavelength and amplitude against f per Gamma, with lambda = c / f fits (written to fits_path),
+    and the dimensionless wavelength lambda / h against f* = f sqrt(h / g)."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.2))
+    fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(14, 4.2))
     fits = {}
     by_gamma = {}
     for r in agg:
@@ -352,8 +353,13 @@ def plot_wavelength(agg, path, fits_path):
             ff = np.linspace(np.nanmin(f[np.isfinite(lam)]), np.nanmax(f[np.isfinite(lam)]), 100)
             a1.plot(ff, c / ff * 1e3, "-", color=line[0].get_color(), lw=1, label=f"c/f, c = {c * 1e3:.3g} mm Hz")
         a2.errorbar(f, amp * 1e3, yerr=np.nan_to_num(amp_s) * 1e3, fmt="o-", ms=4, capsize=2, label=f"Gamma {gamma:g}")
-    for ax, what in ((a1, "wavelength [mm]"), (a2, "amplitude (peak-to-valley) [mm]")):
-        ax.set_xlabel("f [Hz]")
+        h = np.array([r.get("layer_depth_mean", math.nan) for r in rows])
+        f_star = np.array([r.get("f_star_mean", math.nan) for r in rows])
+        a3.errorbar(f_star, lam / h, yerr=np.nan_to_num(lam_s) / h, fmt="o-", ms=4, capsize=2,
+                    color=line[0].get_color(), label=f"Gamma {gamma:g}")
+    for ax, what, x in ((a1, "wavelength [mm]", "f [Hz]"), (a2, "amplitude (peak-to-valley) [mm]", "f [Hz]"),
+                        (a3, "wavelength / layer depth h", "f* = f sqrt(h/g)")):
+        ax.set_xlabel(x)
         ax.set_ylabel(what)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
