@@ -1,0 +1,76 @@
+"""Wavelength against frequency from run folders (issue 15 part 3: the paper's Fig. 5 analogue).
+
+    python tools/wavelength_scan.py RUN_DIR [RUN_DIR ...] --from-cycle 10 \
+        [--csv OUT.csv] [--png OUT.png] [--fits OUT.json]
+
+Each RUN_DIR (a run folder or a sweep's point folder) is analysed with ``warpdem analyze
+--from-cycle`` (the summary over the settled landings) and becomes one row of the sweep table
+(``warpdem.sweep.results.point_row``: label, temporal response, median wavelength and surface
+peak-to-valley, f, f*, Gamma, h), with the label counts, the median wavelengths across the box,
+Q2/Q4/Q6, significance and the landing-to-landing correlations beside it. Runs at the same
+(Gamma, f) are folded as repeats. The figure and the lambda = c / f fits per Gamma are the sweep's
+(``plot_wavelength``): wavelength and amplitude against f, and lambda / h against f*. This is how
+runs made outside one sweep (an earlier study at one of the frequencies) join a scan.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from warpdem.analysis.run import analyze_run
+from warpdem.config import load_config
+from warpdem.sweep.results import aggregate, plot_wavelength, point_columns, point_row, write_csv
+
+EXTRA = ["label_counts", "wavelengths_across", "q2", "q4", "q6", "significance", "lag1", "lag2"]
+
+
+def scan_row(run_dir: Path, from_cycle: float) -> dict:
+    """One run's table row, its analysis summary taken from ``from_cycle`` on."""
+    folder = analyze_run(run_dir, from_cycle=from_cycle)
+    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    row = point_row(run_dir, load_config(run_dir / "config.yaml"), {"name": run_dir.name, "params": {}})
+    median = summary.get("median") or {}
+    response = summary.get("temporal_response_of_landings") or {}
+    row.update({
+        "label_counts": ";".join(f"{k}:{v}" for k, v in sorted((summary.get("labels") or {}).items())),
+        **{name: median.get(name) for name in ("wavelengths_across", "q2", "q4", "q6", "significance")},
+        "lag1": response.get("lag1"), "lag2": response.get("lag2"),
+    })
+    return row
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("runs", nargs="+", type=Path)
+    p.add_argument("--from-cycle", type=float, default=10.0, help="summary over the landings from this cycle on")
+    p.add_argument("--csv", type=Path, help="the table, one row per run")
+    p.add_argument("--png", type=Path, help="the figure (needs matplotlib)")
+    p.add_argument("--fits", type=Path, help="the lambda = c / f fits per Gamma as JSON (with --png)")
+    args = p.parse_args(argv)
+    rows = sorted((scan_row(r, args.from_cycle) for r in args.runs), key=lambda r: (r["gamma"], r["frequency"]))
+    print(f"{'run':32s} {'Gamma':>5s} {'f [Hz]':>7s} {'f*':>5s} {'landings':>8s} {'label':>10s} {'temporal':>8s} "
+          f"{'lambda [mm]':>11s} {'lambda/h':>8s} {'across':>6s} {'lag1':>6s} {'lag2':>6s}  labels")
+    for r in rows:
+        print(f"{r['name'][:32]:32s} {r['gamma']:5.2f} {r['frequency']:7.2f} {r['f_star']:5.2f} {r['landings']:8d} "
+              f"{r['label']:>10s} {r['temporal']:>8s} {r['wavelength'] * 1e3:11.3f} "
+              f"{r['wavelength'] / r['layer_depth']:8.2f} {_num(r['wavelengths_across']):6.2f} "
+              f"{_num(r['lag1']):6.2f} {_num(r['lag2']):6.2f}  {r['label_counts']}")
+    if args.csv:
+        write_csv(args.csv, rows, point_columns([]) + EXTRA)
+    if args.png:
+        fits = plot_wavelength(aggregate(rows, ["gamma", "frequency"]), args.png,
+                               args.fits or args.png.with_suffix(".fits.json"))
+        for key, fit in fits.items():
+            print(f"Gamma {key}: lambda = c / f with c = {fit['c'] * 1e3:.4g} mm Hz over {fit['points']} points, "
+                  f"rms residual {fit['rms_residual'] * 1e3:.3g} mm")
+    return 0
+
+
+def _num(x):
+    return float("nan") if x is None else float(x)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
