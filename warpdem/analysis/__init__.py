@@ -4,6 +4,7 @@ frozen dataclasses whose fields carry SI units. See docs/analysis.md for the def
 from .amplitude import VerticalAmplitude, vertical_amplitude
 from .heightfield import HeightField, height_field, height_field_from_image
 from .network import NetworkMetrics, find_nodes, network_metrics
+from .overlaps import OverlapStats, contact_overlaps
 from .pattern import PatternResult, analyze_field
 from .segregation import SegregationProfile, lacey_index, lacey_index_auto, segregation_profile
 from .spectrum import SpectrumResult, radial_spectrum
@@ -14,5 +15,6 @@ __all__ = [
     "HeightField", "height_field", "height_field_from_image", "SpectrumResult", "radial_spectrum",
     "SymmetryResult", "symmetry", "TemporalResponse", "temporal_response", "SegregationProfile",
     "segregation_profile", "lacey_index", "VerticalAmplitude", "vertical_amplitude", "NetworkMetrics",
-    "find_nodes", "network_metrics", "PatternResult", "analyze_field", "lacey_index_auto",
+    "find_nodes", "network_metrics", "PatternResult", "analyze_field", "lacey_index_auto", "OverlapStats",
+    "contact_overlaps",
 ]

@@ -10,7 +10,9 @@
   and (landing frames, also with ``--frames all``) the correlation of the surface with the
   landing 1 and 2 before, on the pattern's scale (``correlation_lag1/2``: about -1 / +1 for an
   f/2 pattern); a landing labelled disordered that inverts against a landing up to two before
-  or after it is labelled ``isotropic`` and measured as a pattern;
+  or after it is labelled ``isotropic`` and measured as a pattern; the overlaps of the touching
+  pairs (relative to r_i + r_j: mean, 99th percentile, largest) and with the floor, and the
+  contacts per particle;
 - ``analysis.h5`` group ``segregation`` (runs with several species): per landing frame the
   volume-fraction profiles, species centre-of-mass heights and the Lacey index;
 - ``summary.json``: medians over the landings, the temporal response of the phase frames
@@ -34,6 +36,7 @@ from .. import jsonio
 from ..h5md import Trajectory
 from .amplitude import vertical_amplitude
 from .heightfield import height_field
+from .overlaps import contact_overlaps
 from .pattern import analyze_field
 from .segregation import lacey_index_auto, segregation_profile
 from .symmetry import FLAT_RMS_D
@@ -52,6 +55,10 @@ COLUMNS = [
     # the surface against the one 1 and 2 analysed frames earlier, on the pattern's scale
     # (warpdem.analysis.temporal): about -1 / +1 at the landings of an f/2 pattern
     ("correlation_lag1", "1"), ("correlation_lag2", "1"),
+    # overlaps of the touching pairs relative to r_i + r_j, and with the floor relative to d
+    # (warpdem.analysis.overlaps): how soft the spring is in practice
+    ("contacts_per_particle", "1"), ("overlap_mean", "1"), ("overlap_p99", "1"), ("overlap_max", "1"),
+    ("floor_overlap_max", "1"),
 ]
 
 
@@ -100,6 +107,9 @@ def analyze_frame(position, info, resolution):
     row = _pattern_row(hf, d)
     row.update(vertical_extension=amp.extension, peak_to_valley=amp.peak_to_valley,
                vertical_extension_robust=amp.extension_robust, peak_to_valley_robust=amp.peak_to_valley_robust)
+    ov = contact_overlaps(position, d, info["edges"], info["periodic"])
+    row.update(contacts_per_particle=ov.contacts_per_particle, overlap_mean=ov.mean, overlap_p99=ov.p99,
+               overlap_max=ov.max, floor_overlap_max=ov.floor_max)
     seg = None
     if s.max() > 0:
         seg = segregation_profile(position, d, s, bins=20)
