@@ -1,7 +1,8 @@
-"""Wavelength against frequency from run folders (issue 15 part 3: the paper's Fig. 5 analogue).
+"""The sweep table, wavelength figure and pattern map of run folders from several sweeps and studies
+(issue 15: the reduced pattern map of part 2, the paper's Fig. 5 analogue of part 3).
 
-    python tools/wavelength_scan.py RUN_DIR [RUN_DIR ...] --from-cycle 10 \
-        [--csv OUT.csv] [--png OUT.png] [--fits OUT.json]
+    python tools/runs_table.py RUN_DIR [RUN_DIR ...] --from-cycle 10 \
+        [--csv OUT.csv] [--png OUT.png] [--fits OUT.json] [--map MAP.png]
 
 Each RUN_DIR (a run folder or a sweep's point folder) is analysed with ``warpdem analyze
 --from-cycle`` (the summary over the settled landings) and becomes one row of the sweep table
@@ -9,8 +10,10 @@ Each RUN_DIR (a run folder or a sweep's point folder) is analysed with ``warpdem
 peak-to-valley, f, f*, Gamma, h), with the label counts, the median wavelengths across the box,
 Q2/Q4/Q6, significance and the landing-to-landing correlations beside it. Runs at the same
 (Gamma, f) are folded as repeats. The figure and the lambda = c / f fits per Gamma are the sweep's
-(``plot_wavelength``): wavelength and amplitude against f, and lambda / h against f*. This is how
-runs made outside one sweep (an earlier study at one of the frequencies) join a scan.
+(``plot_wavelength``): wavelength and amplitude against f, and lambda / h against f*; ``--map``
+draws the sweep's pattern map (``plot_pattern_map``: the majority label at each (f*, Gamma) over
+the boundaries of validation.md section C). This is how runs made outside one sweep (an earlier
+study at one of the frequencies, points of other sweeps) join one table.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ from pathlib import Path
 
 from warpdem.analysis.run import analyze_run
 from warpdem.config import load_config
-from warpdem.sweep.results import aggregate, plot_wavelength, point_columns, point_row, write_csv
+from warpdem.sweep.results import aggregate, plot_pattern_map, plot_wavelength, point_columns, point_row, write_csv
 
 EXTRA = ["label_counts", "wavelengths_across", "q2", "q4", "q6", "significance", "lag1", "lag2"]
 
@@ -48,6 +51,7 @@ def main(argv=None) -> int:
     p.add_argument("--csv", type=Path, help="the table, one row per run")
     p.add_argument("--png", type=Path, help="the figure (needs matplotlib)")
     p.add_argument("--fits", type=Path, help="the lambda = c / f fits per Gamma as JSON (with --png)")
+    p.add_argument("--map", type=Path, help="the pattern map (needs matplotlib)")
     args = p.parse_args(argv)
     rows = sorted((scan_row(r, args.from_cycle) for r in args.runs), key=lambda r: (r["gamma"], r["frequency"]))
     print(f"{'run':32s} {'Gamma':>5s} {'f [Hz]':>7s} {'f*':>5s} {'landings':>8s} {'label':>10s} {'temporal':>8s} "
@@ -59,8 +63,11 @@ def main(argv=None) -> int:
               f"{_num(r['lag1']):6.2f} {_num(r['lag2']):6.2f}  {r['label_counts']}")
     if args.csv:
         write_csv(args.csv, rows, point_columns([]) + EXTRA)
+    folded = aggregate(rows, ["gamma", "frequency"])
+    if args.map:
+        plot_pattern_map(folded, args.map)
     if args.png:
-        fits = plot_wavelength(aggregate(rows, ["gamma", "frequency"]), args.png,
+        fits = plot_wavelength(folded, args.png,
                                args.fits or args.png.with_suffix(".fits.json"))
         for key, fit in fits.items():
             print(f"Gamma {key}: lambda = c / f with c = {fit['c'] * 1e3:.4g} mm Hz over {fit['points']} points, "
