@@ -2,7 +2,7 @@
 (issue 15: the reduced pattern map of part 2, the paper's Fig. 5 analogue of part 3).
 
     python tools/runs_table.py RUN_DIR [RUN_DIR ...] --from-cycle 10 \
-        [--csv OUT.csv] [--png OUT.png] [--fits OUT.json] [--map MAP.png]
+        [--csv OUT.csv] [--png OUT.png] [--fits OUT.json] [--map MAP.png] [--cycles CYCLES.png]
 
 Each RUN_DIR (a run folder or a sweep's point folder) is analysed with ``warpdem analyze
 --from-cycle`` (the summary over the settled landings) and becomes one row of the sweep table
@@ -12,19 +12,23 @@ Q2/Q4/Q6, significance and the landing-to-landing correlations beside it. Runs a
 (Gamma, f) are folded as repeats. The figure and the lambda = c / f fits per Gamma are the sweep's
 (``plot_wavelength``): wavelength and amplitude against f, and lambda / h against f*; ``--map``
 draws the sweep's pattern map (``plot_pattern_map``: the majority label at each (f*, Gamma) over
-the boundaries of validation.md section C). This is how runs made outside one sweep (an earlier
-study at one of the frequencies, points of other sweeps) join one table.
+the boundaries of validation.md section C); ``--cycles`` the label against cycle number: each
+landing's label and its surface's correlation with the landing before (``correlation_lag1``: -1
+for an f/2 pattern), one panel per run. This is how runs made outside one sweep (an earlier study
+at one of the frequencies, points of other sweeps) join one table.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import json
+import math
 from pathlib import Path
 
 from warpdem.analysis.run import analyze_run
 from warpdem.config import load_config
-from warpdem.sweep.results import aggregate, plot_pattern_map, plot_wavelength, point_columns, point_row, write_csv
+from warpdem.sweep.results import MARKERS, aggregate, plot_pattern_map, plot_wavelength, point_columns, point_row, write_csv
 
 EXTRA = ["label_counts", "wavelengths_across", "q2", "q4", "q6", "significance", "lag1", "lag2"]
 
@@ -52,6 +56,7 @@ def main(argv=None) -> int:
     p.add_argument("--png", type=Path, help="the figure (needs matplotlib)")
     p.add_argument("--fits", type=Path, help="the lambda = c / f fits per Gamma as JSON (with --png)")
     p.add_argument("--map", type=Path, help="the pattern map (needs matplotlib)")
+    p.add_argument("--cycles", type=Path, help="label and landing-to-landing correlation against cycle, per run")
     args = p.parse_args(argv)
     rows = sorted((scan_row(r, args.from_cycle) for r in args.runs), key=lambda r: (r["gamma"], r["frequency"]))
     print(f"{'run':32s} {'Gamma':>5s} {'f [Hz]':>7s} {'f*':>5s} {'landings':>8s} {'label':>10s} {'temporal':>8s} "
@@ -63,6 +68,8 @@ def main(argv=None) -> int:
               f"{_num(r['lag1']):6.2f} {_num(r['lag2']):6.2f}  {r['label_counts']}")
     if args.csv:
         write_csv(args.csv, rows, point_columns([]) + EXTRA)
+    if args.cycles:
+        plot_cycles(args.runs, rows, args.from_cycle, args.cycles)
     folded = aggregate(rows, ["gamma", "frequency"])
     if args.map:
         plot_pattern_map(folded, args.map)
@@ -73,6 +80,46 @@ def main(argv=None) -> int:
             print(f"Gamma {key}: lambda = c / f with c = {fit['c'] * 1e3:.4g} mm Hz over {fit['points']} points, "
                   f"rms residual {fit['rms_residual'] * 1e3:.3g} mm")
     return 0
+
+
+def plot_cycles(runs, rows, from_cycle, path):
+    """Each run's landings against cycle: correlation with the landing before, marked by label."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    by_name = {r["name"]: r for r in rows}
+    ordered = sorted(runs, key=lambda d: (by_name[d.name]["gamma"], by_name[d.name]["frequency"]))
+    cols = min(3, len(ordered))
+    nrows = math.ceil(len(ordered) / cols)
+    fig, axes = plt.subplots(nrows, cols, figsize=(4.2 * cols, 2.6 * nrows), squeeze=False, sharey=True)
+    shown = set()
+    for ax, run in zip(axes.flat, ordered):
+        with open(run / "analysis" / "landings.csv") as fh:
+            table = list(csv.DictReader(fh))
+        cycle = [float(t["cycle [1]"]) for t in table]
+        lag1 = [float(t["correlation_lag1 [1]"]) for t in table]
+        ax.plot(cycle, lag1, "-", color="0.7", lw=0.8)
+        for c, r, t in zip(cycle, lag1, table):
+            label = t["label [-]"]
+            marker, colour = MARKERS.get(label, ("$?$", "k"))
+            ax.scatter([c], [r], marker=marker, s=22, color=colour, label=label if label not in shown else None)
+            shown.add(label)
+        ax.axvline(from_cycle, ls="--", color="0.5", lw=0.8)
+        ax.axhline(0.0, color="0.85", lw=0.6)
+        meta = by_name[run.name]
+        ax.set_title(f"{run.name}: Gamma {meta['gamma']:.2f}, f* {meta['f_star']:.2f}", fontsize=8)
+        ax.set_xlabel("cycle", fontsize=8)
+        ax.set_ylim(-1.05, 1.05)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("corr. with landing before", fontsize=8)
+    for ax in list(axes.flat)[len(ordered):]:
+        ax.axis("off")
+    fig.legend(fontsize=7, loc="upper right")
+    fig.tight_layout(rect=(0, 0, 0.93, 1))
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def _num(x):
