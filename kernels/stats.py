@@ -174,3 +174,37 @@ def count_wall_contacts(wall_contacts: ContactTable, wall: wp.int32, count: wp.a
     i = wp.tid()
     if read_overlap(wall_contacts, contact_slot(wall_contacts, i, wall)) > wp.float64(0.0):
         wp.atomic_add(count, 0, 1)
+
+
+@table_kernel("contacts", "wall_contacts")
+@wp.kernel
+def contact_overlaps(
+    model: ParticleModel,
+    contacts: ContactTable,
+    wall_contacts: ContactTable,
+    floor: wp.int32,
+    overlap_sum: wp.array(dtype=wp.float64),
+    overlap_max: wp.array(dtype=wp.float64),
+    open_pairs: wp.array(dtype=wp.int32),
+    floor_overlap: wp.array(dtype=wp.float64),
+):
+    """Per particle (row): the sum and largest of S / (r_i + r_j) over its open pair contacts, their
+    count, and its floor overlap S / (2 r_i) (0 off the floor); stored overlaps, device precision."""
+    i = wp.tid()
+    ri = model.radius[i]
+    total = wp.float64(0.0)
+    largest = wp.float64(0.0)
+    n = wp.int32(0)
+    for k in range(contacts.count[i]):
+        slot = contact_slot(contacts, i, k)
+        S = read_overlap(contacts, slot)
+        if S > wp.float64(0.0):
+            rel = S / (ri + model.radius[contacts.partner[slot]])
+            total += rel
+            largest = wp.max(largest, rel)
+            n += 1
+    overlap_sum[i] = total
+    overlap_max[i] = largest
+    open_pairs[i] = n
+    S_floor = read_overlap(wall_contacts, contact_slot(wall_contacts, i, floor))
+    floor_overlap[i] = wp.max(S_floor, wp.float64(0.0)) / (wp.float64(2.0) * ri)

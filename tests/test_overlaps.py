@@ -49,3 +49,35 @@ def test_a_random_bed_matches_brute_force():
     assert s.mean == pytest.approx(rel.mean(), rel=1e-12) and s.max == pytest.approx(rel.max(), rel=1e-12)
     assert s.p99 == pytest.approx(np.percentile(rel, 99), rel=1e-12)
     assert s.floor_max == pytest.approx(max(0.0, ((0.5 * d - pos[:, 2]) / d).max()), rel=1e-12)
+
+
+def test_the_engine_s_stored_overlaps_match_the_geometry_of_a_settled_layer():
+    """Simulation.contact_overlaps (the stored float64 overlaps, observables overlap_mean/_max) against
+    the overlaps of the float64 positions: a settled layer barely moves in a step, so they agree."""
+    import warpdem
+
+    edge = 5 * D - 1e-9  # 4 spheres per row, periodic
+    cfg = {"container": {"size": [edge, edge, 20 * D], "periodic": [True, True], "lid": False},
+           "particles": {"layers": [{"diameter": D, "count": 3}], "delta": 0.005, "jitter": 0.002, "seed": 3}}
+    sim = warpdem.Simulation(cfg, device="cpu")
+    sim.settle(0.003, damping_rate=3000.0)
+    sim.step(200)
+    engine = sim.contact_overlaps()
+    state = sim.state()
+    geometry = contact_overlaps(state["position"], state["diameter"], (edge, edge, 20 * D), periodic=(True, True))
+    assert engine["pairs"] > 0 and engine["pairs"] == round(geometry.contacts_per_particle * sim.n / 2)
+    assert engine["mean"] == pytest.approx(geometry.mean, rel=1e-4)
+    assert engine["max"] == pytest.approx(geometry.max, rel=1e-4)
+    assert engine["floor_max"] == pytest.approx(geometry.floor_max, rel=1e-4) and engine["floor_max"] > 0
+
+
+def test_a_checkpoint_from_before_the_overlap_observables_resumes_with_nan_before_it():
+    from warpdem.operations import OBSERVABLE_UNITS, Observables
+
+    obs = Observables(steps_per_cycle=100.0, samples_per_cycle=4)
+    old = {k: [0.0, 1.0] for k in OBSERVABLE_UNITS if not k.startswith(("overlap", "floor_overlap"))}
+    obs.load_state_dict({"series": {"step": [0, 25], "time": [0.0, 0.01], **old}})
+    written = obs.for_writer()
+    for key in ("overlap_mean", "overlap_max", "floor_overlap_max"):
+        steps, _, values, unit = written[key]
+        assert len(values) == len(steps) == 2 and np.all(np.isnan(values)) and unit == "1"

@@ -41,7 +41,8 @@ LANDING_FRACTION = 0.05
 LANDING_PEAK_CYCLES = 4
 #: Observables sampled by :class:`Observables`, with their units.
 OBSERVABLE_UNITS = {"container_displacement": "m", "drive_phase": "1", "kinetic_translational": "J",
-                    "kinetic_rotational": "J", "com_height": "m", "floor_clearance": "m", "floor_contacts": "1"}
+                    "kinetic_rotational": "J", "com_height": "m", "floor_clearance": "m", "floor_contacts": "1",
+                    "overlap_mean": "1", "overlap_max": "1", "floor_overlap_max": "1"}
 
 
 # ---------------------------------------------------------------- triggers
@@ -226,6 +227,8 @@ class Observables(Operation):
             "floor_clearance": sim.floor_clearance(),
             "floor_contacts": sim.floor_contacts(),
         }
+        overlaps = sim.contact_overlaps()  # pairs: S / (r_i + r_j); floor: S / d
+        row.update(overlap_mean=overlaps["mean"], overlap_max=overlaps["max"], floor_overlap_max=overlaps["floor_max"])
         self.series["step"].append(sim.steps)
         self.series["time"].append(sim.time)
         for key, value in row.items():
@@ -248,6 +251,10 @@ class Observables(Operation):
 
     def load_state_dict(self, state):
         self.series = {k: list(v) for k, v in state["series"].items()}
+        n = len(self.series.get("step", []))
+        for key in OBSERVABLE_UNITS:  # a series added since the checkpoint: NaN before the resume
+            if key not in self.series:
+                self.series[key] = [float("nan")] * n
 
 
 class StatisticsSeries(Operation):

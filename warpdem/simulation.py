@@ -98,6 +98,7 @@ class Simulation:
         self._step = 0
         self._open_buffers = None
         self._floor_count = None
+        self._overlap_buffers = None
         self.statistics = None
         self._setup(**_particles)
         self._no_stats = disabled_stats(self.device)
@@ -526,6 +527,24 @@ class Simulation:
         wp.launch(for_table(kstats.count_wall_contacts, self.contacts.walls), self.n, device=self.device,
                   inputs=[self.contacts.walls, self.contacts.wall_column(Wall.FLOOR), self._floor_count])
         return int(self._floor_count.numpy()[0])
+
+    def contact_overlaps(self) -> dict[str, float]:
+        """Overlaps of the open contacts now, from the stored (float64 or ``precision.history``)
+        overlaps: ``mean`` and ``max`` of S / (r_i + r_j) over the pair contacts (NaN without any),
+        ``floor_max`` of S / d over the floor contacts (0 without any), ``pairs`` [1]."""
+        if self._overlap_buffers is None:
+            self._overlap_buffers = (wp.zeros(self.n, dtype=wp.float64, device=self.device),
+                                     wp.zeros(self.n, dtype=wp.float64, device=self.device),
+                                     wp.zeros(self.n, dtype=wp.int32, device=self.device),
+                                     wp.zeros(self.n, dtype=wp.float64, device=self.device))
+        total, largest, pairs, floor = self._overlap_buffers
+        wp.launch(for_table(kstats.contact_overlaps, self.contacts.pairs), self.n,
+                  inputs=[self.model, self.contacts.pairs, self.contacts.walls, self.contacts.wall_column(Wall.FLOOR),
+                          total, largest, pairs, floor], device=self.device)
+        n = int(pairs.numpy().sum())
+        return {"mean": float(total.numpy().sum() / n) if n else float("nan"),
+                "max": float(largest.numpy().max()) if n else float("nan"),
+                "floor_max": float(floor.numpy().max()) if self.n else 0.0, "pairs": n}
 
     def stored_elastic_energy(self) -> float:
         """Elastic energy of the open contacts [J]: F_n^2/(2 K_u) + |F_t|^2/(2 K_t) (docs/model.md)."""
