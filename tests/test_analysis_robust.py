@@ -149,6 +149,42 @@ def test_from_cycle_takes_the_summary_over_the_settled_pattern_and_keeps_every_r
         analyze_frames(positions, info, frequency=40.0, from_cycle=-1)
 
 
+def test_from_cycle_keeps_frames_from_that_cycle_on_within_half_a_step():
+    """A frame half a time step before cycle C (1e-4 of a cycle) counts from C on; one 0.01 of a
+    cycle before does not."""
+    from warpdem.analysis.run import analyze_frames
+
+    n = 32
+    surfaces = [0.6 * pattern("stripes", n, 4) * (-1) ** c for c in range(5)]
+    positions, info = _landings_of(surfaces)
+    cycles = np.array([0.5, 1.99, 2.0 - 1e-4, 2.5, 3.5])
+    info["time"] = cycles / 40.0
+    _, _, summary = analyze_frames(positions, info, frequency=40.0, from_cycle=2)
+    assert summary["count"] == 3 and summary["frames_before"] == 2
+
+
+def test_from_cycle_also_selects_the_phase_frames_of_the_per_phase_response():
+    """Phase frames at one phase: four cycles of noise, then four of an inverting stripe pattern.
+    From cycle 4 on the per-phase response is f/2 over 4 cycles; over all 8 it is not."""
+    from warpdem.analysis.run import analyze_frames
+
+    rng = np.random.default_rng(11)
+    n = 32
+    noise = [rng.normal(size=(n, n)) for _ in range(4)]
+    stripes = [0.6 * pattern("stripes", n, 4) * (-1) ** c for c in range(4)]
+    positions, info = _landings_of(noise + stripes)
+    c = np.arange(8)
+    info.update(time=(c + 0.25) / 40.0, kind=np.zeros(8, int), phase=np.full(8, 0.25))
+    _, _, every = analyze_frames(positions, info, frequency=40.0, frames="phase")
+    _, _, settled = analyze_frames(positions, info, frequency=40.0, frames="phase", from_cycle=4)
+    (phase, response), = settled["temporal_response_by_phase"].items()
+    assert response["cycles"] == 4 and response["label"] == "f/2"
+    assert every["temporal_response_by_phase"][phase]["cycles"] == 8
+    assert every["temporal_response_by_phase"][phase]["label"] != "f/2"
+    with pytest.raises(ValueError, match="no cycles"):
+        analyze_frames(positions, info, frequency=0.0, from_cycle=4)
+
+
 # ---------------------------------------------------------------- 3, 4: node finding
 def test_find_nodes_enforces_its_separation():
     n = 40

@@ -23,7 +23,7 @@ from warpdem.config import load_mapping
 from warpdem.errors import ConfigError, ParticleInputError
 from warpdem.sweep import expand, load_sweep, run_sweep
 from warpdem.sweep.results import WALL_CLOCK, fit_inverse, plot_wavelength
-from warpdem.sweep.worker import read_record
+from warpdem.sweep.worker import read_record, write_record
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -101,6 +101,7 @@ def test_chain_expands_up_then_down_per_other_axis_and_seed():
     ({"axes": {"vibration.gamma": [1.0]}, "chain": "vibration.frequency"},
      "sweep.chain.axis: 'vibration.frequency' is not one of the axes"),
     ({"axes": {"vibration.gamma": [1.0, 1.0]}}, "two points have the same parameters"),
+    ({"analysis": []}, "sweep.analysis: must be a mapping (frames, from_cycle)"),
     ({"analysis": {"from_cycles": 3}}, "sweep.analysis.from_cycles: not an analysis setting (frames, from_cycle)"),
     ({"analysis": {"from_cycle": -1}}, "sweep.analysis.from_cycle: from_cycle must be a number of drive cycles >= 0"),
 ])
@@ -325,6 +326,38 @@ def test_changed_analysis_settings_reanalyse_a_finished_point_without_running_it
     with open(folder / "analysis" / "landings.csv") as fh:
         assert sum(1 for _ in fh) - 1 == every  # the table keeps every frame
     assert run_sweep(point(0.05), out, device="cpu", quiet=True).skipped == 1
+    # a record from before the analysis settings were kept is analysed again, once
+    record.pop("analysis")
+    write_record(folder, record)
+    assert run_sweep(point(0.05), out, device="cpu", quiet=True).skipped == 0
+    assert read_record(folder)["analysis"]["from_cycle"] == 0.05
+
+
+def test_a_failing_reanalysis_keeps_the_point_finished_with_its_earlier_row(tmp_path, monkeypatch):
+    import warpdem.analysis.run as analysis_run
+
+    def point(from_cycle):
+        return load_sweep(sweep_file(tmp_path, name="keep", axes={"vibration.gamma": [2.0]}, repeats=None,
+                                     points=None, analysis={"frames": "landing", "from_cycle": from_cycle}))
+
+    out = tmp_path / "out"
+    assert run_sweep(point(0), out, device="cpu", quiet=True).finished == 1
+    folder = out / "points" / "gamma-2"
+    before = read_record(folder)
+
+    def broken(*args, **kwargs):
+        raise OSError("frames archived")
+
+    monkeypatch.setattr(analysis_run, "analyze_run", broken)
+    again = run_sweep(point(0.05), out, device="cpu", quiet=True)
+    record = read_record(folder)
+    assert again.finished == 1 and again.failed == 0 and record["status"] == "finished"
+    assert record["row"] == before["row"] and record["analysis"] == before["analysis"]
+    assert "OSError: frames archived" in record["reanalysis_error"]
+    monkeypatch.undo()
+    run_sweep(point(0.05), out, device="cpu", quiet=True)  # the next rerun tries again, and succeeds
+    record = read_record(folder)
+    assert record["analysis"]["from_cycle"] == 0.05 and "reanalysis_error" not in record
 
 
 def test_killing_the_driver_loses_no_finished_point_and_the_rerun_resumes(tmp_path):

@@ -4,8 +4,10 @@
     python tools/runs_table.py RUN_DIR [RUN_DIR ...] --from-cycle 10 \
         [--csv OUT.csv] [--png OUT.png] [--fits OUT.json] [--map MAP.png] [--cycles CYCLES.png]
 
-Each RUN_DIR (a run folder or a sweep's point folder) is analysed with ``warpdem analyze
---from-cycle`` (the summary over the settled landings) and becomes one row of the sweep table
+Each RUN_DIR (a run folder or a sweep's point folder) is analysed in memory as ``warpdem analyze
+--from-cycle`` would (the summary over the settled landings; nothing is written into the run
+folder) and becomes one row of the sweep table, named ``PARENT/RUN`` (a sweep point: its sweep's
+folder and its own)
 (``warpdem.sweep.results.point_row``: label, temporal response, median wavelength and surface
 peak-to-valley, f, f*, Gamma, h), with the label counts, the median wavelengths across the box,
 Q2/Q4/Q6, significance and the landing-to-landing correlations beside it. Runs at the same
@@ -21,23 +23,26 @@ at one of the frequencies, points of other sweeps) join one table.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import math
 from pathlib import Path
 
-from warpdem.analysis.run import analyze_run
+from warpdem.analysis.run import summarize_run
 from warpdem.config import load_config
-from warpdem.sweep.results import MARKERS, aggregate, plot_pattern_map, plot_wavelength, point_columns, point_row, write_csv
+from warpdem.sweep.results import (MARKERS, aggregate, as_float, plot_pattern_map, plot_wavelength, point_columns,
+                                   point_row, write_csv)
 
 EXTRA = ["label_counts", "wavelengths_across", "q2", "q4", "q6", "significance", "lag1", "lag2"]
 
 
-def scan_row(run_dir: Path, from_cycle: float) -> dict:
-    """One run's table row, its analysis summary taken from ``from_cycle`` on."""
-    folder = analyze_run(run_dir, from_cycle=from_cycle)
-    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
-    row = point_row(run_dir, load_config(run_dir / "config.yaml"), {"name": run_dir.name, "params": {}})
+def scan_row(run_dir: Path, from_cycle: float) -> tuple[dict, list[dict]]:
+    """One run's table row, its analysis summary taken from ``from_cycle`` on, and its landings' rows."""
+    landings, _, summary = summarize_run(run_dir, from_cycle=from_cycle)
+    task = {"name": _name(run_dir), "params": {}}
+    record = run_dir / "point.json"  # a sweep point: its layer depth (a chain point's config has a particle file)
+    if record.is_file():
+        task["layer_depth"] = (json.loads(record.read_text(encoding="utf-8")).get("row") or {}).get("layer_depth")
+    row = point_row(run_dir, load_config(run_dir / "config.yaml"), task, summary=summary)
     median = summary.get("median") or {}
     response = summary.get("temporal_response_of_landings") or {}
     row.update({
@@ -45,7 +50,15 @@ def scan_row(run_dir: Path, from_cycle: float) -> dict:
         **{name: median.get(name) for name in ("wavelengths_across", "q2", "q4", "q6", "significance")},
         "lag1": response.get("lag1"), "lag2": response.get("lag2"),
     })
-    return row
+    return row, landings
+
+
+def _name(run_dir: Path) -> str:
+    """PARENT/RUN, or PARENT_OF_points/RUN for a sweep point (points/<point>)."""
+    parent = run_dir.resolve().parent
+    if parent.name == "points":
+        parent = parent.parent
+    return f"{parent.name}/{run_dir.name}"
 
 
 def main(argv=None) -> int:
@@ -58,18 +71,20 @@ def main(argv=None) -> int:
     p.add_argument("--map", type=Path, help="the pattern map (needs matplotlib)")
     p.add_argument("--cycles", type=Path, help="label and landing-to-landing correlation against cycle, per run")
     args = p.parse_args(argv)
-    rows = sorted((scan_row(r, args.from_cycle) for r in args.runs), key=lambda r: (r["gamma"], r["frequency"]))
+    measured = sorted((scan_row(r, args.from_cycle) for r in args.runs),
+                      key=lambda m: (m[0]["gamma"], m[0]["frequency"], m[0]["name"]))
+    rows = [row for row, _ in measured]
     print(f"{'run':32s} {'Gamma':>5s} {'f [Hz]':>7s} {'f*':>5s} {'landings':>8s} {'label':>10s} {'temporal':>8s} "
           f"{'lambda [mm]':>11s} {'lambda/h':>8s} {'across':>6s} {'lag1':>6s} {'lag2':>6s}  labels")
     for r in rows:
-        print(f"{r['name'][:32]:32s} {r['gamma']:5.2f} {r['frequency']:7.2f} {r['f_star']:5.2f} {r['landings']:8d} "
+        print(f"{r['name'][-32:]:32s} {r['gamma']:5.2f} {r['frequency']:7.2f} {r['f_star']:5.2f} {r['landings']:8d} "
               f"{r['label']:>10s} {r['temporal']:>8s} {r['wavelength'] * 1e3:11.3f} "
-              f"{r['wavelength'] / r['layer_depth']:8.2f} {_num(r['wavelengths_across']):6.2f} "
-              f"{_num(r['lag1']):6.2f} {_num(r['lag2']):6.2f}  {r['label_counts']}")
+              f"{r['wavelength'] / r['layer_depth']:8.2f} {as_float(r['wavelengths_across']):6.2f} "
+              f"{as_float(r['lag1']):6.2f} {as_float(r['lag2']):6.2f}  {r['label_counts']}")
     if args.csv:
         write_csv(args.csv, rows, point_columns([]) + EXTRA)
     if args.cycles:
-        plot_cycles(args.runs, rows, args.from_cycle, args.cycles)
+        plot_cycles(measured, args.from_cycle, args.cycles)
     folded = aggregate(rows, ["gamma", "frequency"])
     if args.map:
         plot_pattern_map(folded, args.map)
@@ -82,39 +97,34 @@ def main(argv=None) -> int:
     return 0
 
 
-def plot_cycles(runs, rows, from_cycle, path):
+def plot_cycles(measured, from_cycle, path):
     """Each run's landings against cycle: correlation with the landing before, marked by label."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    by_name = {r["name"]: r for r in rows}
-    ordered = sorted(runs, key=lambda d: (by_name[d.name]["gamma"], by_name[d.name]["frequency"]))
-    cols = min(3, len(ordered))
-    nrows = math.ceil(len(ordered) / cols)
+    cols = min(3, len(measured))
+    nrows = math.ceil(len(measured) / cols)
     fig, axes = plt.subplots(nrows, cols, figsize=(4.2 * cols, 2.6 * nrows), squeeze=False, sharey=True)
     shown = set()
-    for ax, run in zip(axes.flat, ordered):
-        with open(run / "analysis" / "landings.csv") as fh:
-            table = list(csv.DictReader(fh))
-        cycle = [float(t["cycle [1]"]) for t in table]
-        lag1 = [float(t["correlation_lag1 [1]"]) for t in table]
+    for ax, (meta, landings) in zip(axes.flat, measured):
+        cycle = [r["cycle"] for r in landings]
+        lag1 = [r["correlation_lag1"] for r in landings]
         ax.plot(cycle, lag1, "-", color="0.7", lw=0.8)
-        for c, r, t in zip(cycle, lag1, table):
-            label = t["label [-]"]
-            marker, colour = MARKERS.get(label, ("$?$", "k"))
-            ax.scatter([c], [r], marker=marker, s=22, color=colour, label=label if label not in shown else None)
-            shown.add(label)
+        for c, r, row in zip(cycle, lag1, landings):
+            marker, colour = MARKERS.get(row["label"], ("$?$", "k"))
+            ax.scatter([c], [r], marker=marker, s=22, color=colour,
+                       label=row["label"] if row["label"] not in shown else None)
+            shown.add(row["label"])
         ax.axvline(from_cycle, ls="--", color="0.5", lw=0.8)
         ax.axhline(0.0, color="0.85", lw=0.6)
-        meta = by_name[run.name]
-        ax.set_title(f"{run.name}: Gamma {meta['gamma']:.2f}, f* {meta['f_star']:.2f}", fontsize=8)
+        ax.set_title(f"{meta['name']}: Gamma {meta['gamma']:.2f}, f* {meta['f_star']:.2f}", fontsize=8)
         ax.set_xlabel("cycle", fontsize=8)
         ax.set_ylim(-1.05, 1.05)
     for ax in axes[:, 0]:
         ax.set_ylabel("corr. with landing before", fontsize=8)
-    for ax in list(axes.flat)[len(ordered):]:
+    for ax in list(axes.flat)[len(measured):]:
         ax.axis("off")
     fig.legend(fontsize=7, loc="upper right")
     fig.tight_layout(rect=(0, 0, 0.93, 1))
@@ -122,8 +132,6 @@ def plot_cycles(runs, rows, from_cycle, path):
     plt.close(fig)
 
 
-def _num(x):
-    return float("nan") if x is None else float(x)
 
 
 if __name__ == "__main__":

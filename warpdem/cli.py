@@ -41,13 +41,12 @@ def _bounded_int(low, high):
 
 def _drive_cycles(text):
     """A number of drive cycles >= 0 (argparse type)."""
+    from .analysis.run import check_from_cycle
+
     try:
-        value = float(text)
+        return check_from_cycle(float(text))
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (value >= 0 and value != float("inf")):
-        raise argparse.ArgumentTypeError(f"{text} is not a number of cycles >= 0")
-    return value
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of drive cycles >= 0") from None
 
 
 def _parser():

@@ -161,7 +161,8 @@ def write_report(run_dir, *, pixels=600) -> Path:
     particles = config.get("particles") or {}
     rows = [("name", config["name"]), ("vibration", f"b = {config['vibration']['amplitude'] * 1e3:.4g} mm, "
                                                      f"f = {config['vibration']['frequency']:g} Hz"),
-            ("particles", json.dumps(particles.get("layers") or particles.get("file"))), ("landings analysed", summary["count"]),
+            ("particles", json.dumps(particles.get("layers") or particles.get("file"))), ("landings analysed", summary["count"] if not summary.get("from_cycle") else
+             f"{summary['count']} (from cycle {summary['from_cycle']:g}; {summary.get('frames_before', 0)} before)"),
             ("labels", json.dumps(summary["labels"]))]
     for name, value in summary["median"].items():
         if value is not None and np.isfinite(value):

@@ -4,7 +4,10 @@ A soft spring (a smaller Young's modulus, for a larger time step) is acceptable 
 overlaps stay small against the grains. :func:`contact_overlaps` measures them in a frame of the
 container frame (floor at z = 0; periodic x, y wrapped): for every touching pair the overlap
 delta = r_i + r_j - |x_i - x_j| relative to the contact distance r_i + r_j, and for every grain
-on the floor r_i - z_i relative to its diameter. Landing frames catch the layer at its densest.
+on the floor r_i - z_i relative to its diameter. Overlaps within the positions' rounding are not
+counted: float32 frames resolve about 2e-5 of a 0.16 mm grain in a 1.28 cm box, so a stiff
+spring's resting overlaps are invisible here; the run's observables ``overlap_mean`` /
+``overlap_max`` (the engine's stored float64 overlaps, docs/output.md) see them.
 """
 
 from __future__ import annotations
@@ -24,16 +27,29 @@ class OverlapStats:
     p99: float  # its 99th percentile
     max: float  # its largest
     floor_max: float  # largest relative overlap with the floor (0 when no grain touches it)
+    noise: float  # [m] overlaps up to this are not counted (the positions' rounding)
 
 
-def contact_overlaps(positions, diameters, edges, periodic=(True, True)) -> OverlapStats:
+def position_noise(positions) -> float:
+    """How far rounding can move a distance between two of ``positions`` [m]: 2 eps |x|max of
+    their dtype (float32 frames: 3e-9 m at 1.28 cm, which is 2e-5 of a 0.16 mm grain)."""
+    x = np.asarray(positions)
+    eps = np.finfo(x.dtype).eps if np.issubdtype(x.dtype, np.floating) else np.finfo(np.float64).eps
+    return float(2 * eps * np.abs(x).max()) if x.size else 0.0
+
+
+def contact_overlaps(positions, diameters, edges, periodic=(True, True), noise=None) -> OverlapStats:
     """``positions`` (N, 3) [m] in the container frame, ``diameters`` (N,) [m], ``edges`` the box
-    (Lx, Ly, ...) [m], ``periodic`` (x, y)."""
+    (Lx, Ly, ...) [m], ``periodic`` (x, y); overlaps up to ``noise`` [m] (default: the positions'
+    own rounding, :func:`position_noise`) are not counted: a stiff spring's resting overlaps
+    (1e-11 m) are below what float32 frames resolve, its impacts are not."""
+    if noise is None:
+        noise = position_noise(positions)
     x = np.array(positions, dtype=np.float64)
     r = 0.5 * np.asarray(diameters, dtype=np.float64)
     if len(x) == 0:
         nan = float("nan")
-        return OverlapStats(0.0, nan, nan, nan, 0.0)
+        return OverlapStats(0.0, nan, nan, nan, 0.0, float(noise))
     box = np.empty(3)
     span = np.ptp(x, axis=0) + 4 * r.max() + 1.0  # non-periodic axes: a box too large to wrap
     for axis in range(3):
@@ -52,13 +68,14 @@ def contact_overlaps(positions, diameters, edges, periodic=(True, True)) -> Over
         if periodic[axis]:
             sep[:, axis] -= box[axis] * np.round(sep[:, axis] / box[axis])
     reach = r[i] + r[j]
-    overlap = (reach - np.linalg.norm(sep, axis=1)) / reach
-    overlap = overlap[overlap > 0]
+    depth = reach - np.linalg.norm(sep, axis=1)
+    overlap = depth[depth > noise] / reach[depth > noise]
     z = np.asarray(positions, dtype=np.float64)[:, 2]
-    floor = (r - z) / (2 * r)
-    floor_max = float(max(floor.max(), 0.0))
+    floor = r - z
+    floor_max = float(max((floor / (2 * r)).max(), 0.0)) if floor.max() > noise else 0.0
     if len(overlap) == 0:
         nan = float("nan")
-        return OverlapStats(0.0, nan, nan, nan, floor_max)
+        return OverlapStats(0.0, nan, nan, nan, floor_max, float(noise))
     return OverlapStats(contacts_per_particle=2.0 * len(overlap) / len(x), mean=float(overlap.mean()),
-                        p99=float(np.percentile(overlap, 99)), max=float(overlap.max()), floor_max=floor_max)
+                        p99=float(np.percentile(overlap, 99)), max=float(overlap.max()), floor_max=floor_max,
+                        noise=float(noise))

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import csv
 import math
+import numbers
 import warnings
 from collections import Counter
 from pathlib import Path
@@ -36,7 +37,7 @@ from .. import jsonio
 from ..h5md import Trajectory
 from .amplitude import vertical_amplitude
 from .heightfield import height_field
-from .overlaps import contact_overlaps
+from .overlaps import contact_overlaps, position_noise
 from .pattern import analyze_field
 from .segregation import lacey_index_auto, segregation_profile
 from .symmetry import FLAT_RMS_D
@@ -97,9 +98,10 @@ def _frequency(f):
     return float(cfg["vibration"]["frequency"])
 
 
-def analyze_frame(position, info, resolution):
+def analyze_frame(position, info, resolution, noise=None):
     """One frame's row of ``landings.csv`` (without its time and correlation columns), its height
-    field and segregation profile."""
+    field and segregation profile; ``noise`` [m]: the positions' rounding (overlaps within it are
+    not counted; default: that of ``position``'s dtype)."""
     d, s = info["diameter"], info["species"]
     lengths = info["edges"][:2]
     hf = height_field(position, d, lengths, resolution, periodic=info["periodic"])
@@ -107,7 +109,7 @@ def analyze_frame(position, info, resolution):
     row = _pattern_row(hf, d)
     row.update(vertical_extension=amp.extension, peak_to_valley=amp.peak_to_valley,
                vertical_extension_robust=amp.extension_robust, peak_to_valley_robust=amp.peak_to_valley_robust)
-    ov = contact_overlaps(position, d, info["edges"], info["periodic"])
+    ov = contact_overlaps(position, d, info["edges"], info["periodic"], noise=noise)
     row.update(contacts_per_particle=ov.contacts_per_particle, overlap_mean=ov.mean, overlap_p99=ov.p99,
                overlap_max=ov.max, floor_overlap_max=ov.floor_max)
     seg = None
@@ -138,6 +140,8 @@ def analyze_frames(positions, info, *, frequency, resolution=None, frames="landi
     every frame.
     """
     from_cycle = check_from_cycle(from_cycle)
+    if from_cycle > 0 and not frequency > 0:
+        raise ValueError(f"from_cycle {from_cycle:g}: a run without a drive frequency has no cycles")
     if resolution is None:
         resolution = int(math.ceil(info["edges"][0] / float(np.max(info["diameter"]))))
     kind = np.asarray(info["kind"])
@@ -145,7 +149,9 @@ def analyze_frames(positions, info, *, frequency, resolution=None, frames="landi
     rows, profiles, fields = [], [], []
     chosen = np.flatnonzero(select)
     for k in chosen:
-        row, field, seg = analyze_frame(np.asarray(positions[k], dtype=np.float64), info, resolution)
+        stored = positions[k]  # float32 in trajectory files: overlaps within its rounding are not counted
+        row, field, seg = analyze_frame(np.asarray(stored, dtype=np.float64), info, resolution,
+                                        noise=position_noise(stored))
         cycle = float(info["time"][k] * frequency)
         row.update(step=int(info["step"][k]), time=float(info["time"][k]), cycle=cycle, phase=cycle % 1.0)
         rows.append(row)
@@ -158,12 +164,12 @@ def analyze_frames(positions, info, *, frequency, resolution=None, frames="landi
     for n, i in enumerate(landing):  # disordered, but inverting against a landing within two: isotropic
         if rows[i]["label"] == "disordered" and _inverts(rows, landing, n):
             rows[i].update(_pattern_row(fields[i], info["diameter"], subharmonic=True))
-    settled = [r["cycle"] >= from_cycle for r in rows]
+    settled = _settled([r["cycle"] for r in rows], from_cycle)
     kept = [r for r, s in zip(rows, settled) if s]
     settled_landings = [i for i in landing if settled[i]]
     landing_response = _sequence_response([fields[i] for i in settled_landings],
                                           sigma if settled_landings == landing else None)
-    temporal = _temporal(positions, info, resolution, first_time=from_cycle / frequency if frequency > 0 else 0.0)
+    temporal = _temporal(positions, info, resolution, frequency, from_cycle)
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         medians = {name: float(np.nanmedian([r[name] for r in kept])) if kept else None
@@ -182,25 +188,42 @@ def analyze_frames(positions, info, *, frequency, resolution=None, frames="landi
 
 def check_from_cycle(from_cycle) -> float:
     """``from_cycle`` as a float >= 0 [drive cycles], or a ValueError that says what was given."""
-    if isinstance(from_cycle, bool) or not isinstance(from_cycle, (int, float)) or not from_cycle >= 0 \
+    if isinstance(from_cycle, bool) or not isinstance(from_cycle, numbers.Real) or not from_cycle >= 0 \
             or not math.isfinite(from_cycle):
         raise ValueError(f"from_cycle must be a number of drive cycles >= 0, got {from_cycle!r}")
     return float(from_cycle)
 
 
-def analyze_run(run_dir, *, resolution=None, frames="landing", from_cycle=0.0) -> Path:
-    """Analyse the frames of a run folder (``frames``: "landing", "phase" or "all"; the summary over
-    the frames from drive cycle ``from_cycle`` on); returns the output folder."""
+#: A frame counts as from cycle C on when its cycle is >= C less this [cycles]: frames sit within
+#: half a time step (1e-4 of a cycle at the coarsest steps in use) of their nominal instant.
+CYCLE_TOLERANCE = 1e-3
+
+
+def _settled(cycle, from_cycle) -> np.ndarray:
+    """Whether frames at drive cycle ``cycle`` (array) count for a summary from ``from_cycle`` on."""
+    return np.asarray(cycle, dtype=float) >= from_cycle - CYCLE_TOLERANCE
+
+
+def summarize_run(run_dir, *, resolution=None, frames="landing", from_cycle=0.0):
+    """:func:`analyze_frames` of a run folder's frames, in memory (nothing is written):
+    (rows, segregation profiles, summary)."""
     from_cycle = check_from_cycle(from_cycle)
-    run_dir = Path(run_dir)
-    out = run_dir / "analysis"
-    f, positions, info = _read(run_dir)  # before the folder: a broken copy leaves no empty analysis/
-    out.mkdir(exist_ok=True)
+    f, positions, info = _read(Path(run_dir))
     try:
-        rows, profiles, summary = analyze_frames(positions, info, frequency=_frequency(f), resolution=resolution,
-                                                 frames=frames, energy=_energy_summary(f), from_cycle=from_cycle)
+        return analyze_frames(positions, info, frequency=_frequency(f), resolution=resolution, frames=frames,
+                              energy=_energy_summary(f), from_cycle=from_cycle)
     finally:
         f.close()
+
+
+def analyze_run(run_dir, *, resolution=None, frames="landing", from_cycle=0.0) -> Path:
+    """Analyse the frames of a run folder (``frames``: "landing", "phase" or "all"; the summary over
+    the frames from drive cycle ``from_cycle`` on) into ``RUN_DIR/analysis/``; returns that folder."""
+    run_dir = Path(run_dir)
+    out = run_dir / "analysis"
+    # before the folder: a broken copy leaves no empty analysis/
+    rows, profiles, summary = summarize_run(run_dir, resolution=resolution, frames=frames, from_cycle=from_cycle)
+    out.mkdir(exist_ok=True)
     _write_csv(out / "landings.csv", rows)
     with h5py.File(out / "analysis.h5", "w") as h:
         g = h.create_group("landings")
@@ -250,10 +273,11 @@ def _sequence_response(fields, sigma=None):
     return {**_response(fields, sigma), "frames": len(fields)} if len(fields) >= 3 else None
 
 
-def _temporal(positions, info, resolution, first_time=0.0):
-    """Temporal response per snapshot phase, over the cycles from ``first_time`` [s] on (phase frames only)."""
+def _temporal(positions, info, resolution, frequency, from_cycle=0.0):
+    """Temporal response per snapshot phase, over the cycles from ``from_cycle`` on (phase frames only)."""
     result = {}
-    phase_frames = np.flatnonzero((info["kind"] == 0) & (np.asarray(info["time"]) >= first_time - 1e-12))
+    settled = _settled(np.asarray(info["time"], dtype=float) * frequency, from_cycle) if from_cycle > 0 else True
+    phase_frames = np.flatnonzero((np.asarray(info["kind"]) == 0) & settled)
     phases = np.round(info["phase"][phase_frames], 3) % 1.0  # snapshot phases are exact to ~dt/T
     for ph in np.unique(phases):
         idx = phase_frames[phases == ph]

@@ -64,7 +64,7 @@ BOUNDARIES = (
 
 
 # ---------------------------------------------------------------- one point
-def _majority(counts: dict, default="none") -> str:
+def majority(counts: dict, default="none") -> str:
     """Most frequent key (ties: alphabetical first)."""
     if not counts:
         return default
@@ -72,12 +72,14 @@ def _majority(counts: dict, default="none") -> str:
     return sorted(k for k, v in counts.items() if v == best)[0]
 
 
-def point_row(folder, config, task) -> dict:
-    """The table row of a finished point folder (its analysis/summary.json and trajectory)."""
+def point_row(folder, config, task, summary=None) -> dict:
+    """The table row of a finished point folder (its trajectory, and its analysis/summary.json
+    unless an analysis ``summary`` is given)."""
     from ..h5md import Trajectory
 
     folder = Path(folder)
-    summary = json.loads((folder / "analysis" / "summary.json").read_text(encoding="utf-8"))
+    if summary is None:
+        summary = json.loads((folder / "analysis" / "summary.json").read_text(encoding="utf-8"))
     g = config.gravity
     vib = config.vibration
     layers = (config.particles or {}).get("layers")
@@ -102,15 +104,16 @@ def point_row(folder, config, task) -> dict:
         "branch": task.get("branch", ""), "gamma": vib.gamma(g) if g > 0 else math.nan,
         "frequency": vib.frequency, "f_star": vib.frequency * math.sqrt(h / g) if h and g > 0 else math.nan,
         "drive_amplitude": vib.amplitude, "layer_depth": h if h else math.nan,
-        "label": _majority(summary.get("labels") or {}, "no_landing"), "landings": int(summary.get("count") or 0),
+        "label": majority(summary.get("labels") or {}, "no_landing"), "landings": int(summary.get("count") or 0),
         "temporal": temporal_label(summary),
-        "wavelength": _num(median.get("wavelength")), "amplitude": _num(median.get("peak_to_valley")),
+        "wavelength": as_float(median.get("wavelength")), "amplitude": as_float(median.get("peak_to_valley")),
         **peaks, "steps": steps, "attempts": 1, "wall_time": math.nan, "error": "",
     })
     return row
 
 
-def _num(x):
+def as_float(x) -> float:
+    """``x`` as a float, NaN for None (strict JSON writes NaN as null)."""
     return math.nan if x is None else float(x)
 
 
@@ -145,7 +148,7 @@ def temporal_majority(temporal: dict) -> str:
     """The most frequent temporal response over the snapshot phases, ``none`` counted only if alone."""
     counts = Counter(v["label"] for v in temporal.values())
     patterned = {k: n for k, n in counts.items() if k != "none"}
-    return _majority(patterned or dict(counts))
+    return majority(patterned or dict(counts))
 
 
 # ---------------------------------------------------------------- tables
@@ -190,9 +193,9 @@ def aggregate(rows, axes) -> list[dict]:
         temporal = Counter(r["temporal"] for r in done)
         agg.update({"branch": first.get("branch", ""), "repeats": len(members), "finished": len(done),
                     "failed": sum(r["status"] == "failed" for r in members),
-                    "label": _majority(dict(labels)) if done else "",
+                    "label": majority(dict(labels)) if done else "",
                     "label_counts": ";".join(f"{k}:{v}" for k, v in sorted(labels.items())),
-                    "temporal": _majority(dict(temporal)) if done else "",
+                    "temporal": majority(dict(temporal)) if done else "",
                     "temporal_counts": ";".join(f"{k}:{v}" for k, v in sorted(temporal.items()))})
         for name in NUMBERS:
             values = np.array([float(r[name]) for r in done], float)

@@ -115,8 +115,9 @@ class _Progress:
             rate = (time.perf_counter() - self.start) / self.done
             log.info("%d/%d points (%d failed, %d skipped), ETA %.0f s: %s %s", self.done, self.total, self.failed,
                      self.skipped, rate * (self.total - self.done), reply["name"], reply["status"])
-        if reply["status"] == "failed":
-            msg = f"point {reply['name']} failed: {reply.get('error')}"
+        if reply["status"] == "failed" or reply.get("error"):
+            what = "failed" if reply["status"] == "failed" else "kept its earlier result; its new analysis failed"
+            msg = f"point {reply['name']} {what}: {reply.get('error')}"
             (self.bar.write(msg, file=sys.stderr) if self.bar is not None else log.warning(msg))
 
     def close(self):

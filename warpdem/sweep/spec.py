@@ -166,7 +166,7 @@ def expand(data: dict, base_dir=".", default_name="sweep") -> Sweep:
     retries = data.get("retries", 1)
     if not isinstance(retries, int) or isinstance(retries, bool) or not 0 <= retries <= 100:
         raise ConfigError(f"sweep.retries: must be an integer in [0, 100], got {retries!r}")
-    frames, from_cycle = _analysis(data.get("analysis") or {})
+    frames, from_cycle = _analysis({} if data.get("analysis") is None else data["analysis"])
     slurm = data.get("slurm") or {}
     if not isinstance(slurm, dict):
         raise ConfigError("sweep.slurm: must be a mapping (docs/sweeps.md)")

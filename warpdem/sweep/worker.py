@@ -114,7 +114,10 @@ def _ran(record, task) -> bool:
 
 
 def _reanalyse(task, folder, record):
-    """A finished point analysed again with the task's analysis settings (the run is not touched)."""
+    """A finished point analysed again with the task's analysis settings (the run is not touched).
+
+    If the new analysis fails, the point stays finished with its earlier row and settings, and
+    ``reanalysis_error`` says why (the next rerun tries again)."""
     from ..analysis.run import analyze_run
     from ..config import SimulationConfig
     from .results import point_row
@@ -123,19 +126,21 @@ def _reanalyse(task, folder, record):
     try:
         analyze_run(folder, **settings)
         row = point_row(folder, SimulationConfig.from_mapping(copy.deepcopy(task["mapping"])), task)
-    except Exception as exc:  # the run is finished and kept: record why its new analysis failed
-        return _fail(task, folder, (record.get("errors") or [])
-                     + [f"{_now()} analysis with {settings}: {type(exc).__name__}: {exc}"],
-                     record.get("attempts", 1), record.get("wall_time", 0.0))
+    except Exception as exc:  # the run and its earlier result stay; record why the new analysis failed
+        record = {**record, "reanalysis_error": f"{_now()} analysis with {settings}: {type(exc).__name__}: {exc}"}
+        write_record(folder, record)
+        return record
     row["wall_time"] = record.get("wall_time", row["wall_time"])
-    record = {**record, "row": row, "analysis": settings, "reanalysed_at": _now()}
+    record = {k: v for k, v in record.items() if k != "reanalysis_error"}
+    record.update(row=row, analysis=settings, reanalysed_at=_now())
     write_record(folder, record)
     return record
 
 
 def _reply(task, record, skipped=False):
     return {"name": task["name"], "status": record["status"], "folder": task["folder"], "skipped": skipped,
-            "error": (record.get("errors") or [None])[-1] if record["status"] == "failed" else None}
+            "error": (record.get("errors") or [None])[-1] if record["status"] == "failed"
+            else record.get("reanalysis_error")}
 
 
 def _fail(task, folder, errors, attempts, wall):
