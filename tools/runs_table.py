@@ -72,7 +72,7 @@ def main(argv=None) -> int:
     p.add_argument("--cycles", type=Path, help="label and landing-to-landing correlation against cycle, per run")
     args = p.parse_args(argv)
     measured = sorted((scan_row(r, args.from_cycle) for r in args.runs),
-                      key=lambda m: (m[0]["gamma"], m[0]["frequency"], m[0]["name"]))
+                      key=lambda m: (round(m[0]["gamma"], 6), m[0]["frequency"], m[0]["name"]))
     rows = [row for row, _ in measured]
     print(f"{'run':32s} {'Gamma':>5s} {'f [Hz]':>7s} {'f*':>5s} {'landings':>8s} {'label':>10s} {'temporal':>8s} "
           f"{'lambda [mm]':>11s} {'lambda/h':>8s} {'across':>6s} {'lag1':>6s} {'lag2':>6s}  labels")
