@@ -27,12 +27,15 @@ import json
 import math
 from pathlib import Path
 
-from warpdem.analysis.run import summarize_run
+import numpy as np
+
+from warpdem.analysis.run import CYCLE_TOLERANCE, summarize_run
 from warpdem.config import load_config
 from warpdem.sweep.results import (MARKERS, aggregate, as_float, plot_pattern_map, plot_wavelength, point_columns,
                                    point_row, write_csv)
 
-EXTRA = ["label_counts", "wavelengths_across", "q2", "q4", "q6", "significance", "lag1", "lag2"]
+EXTRA = ["label_counts", "wavelength_p25", "wavelength_p75", "wavelengths_across", "q2", "q4", "q6", "significance",
+         "lag1", "lag2"]
 
 
 def scan_row(run_dir: Path, from_cycle: float) -> tuple[dict, list[dict]]:
@@ -50,6 +53,8 @@ def scan_row(run_dir: Path, from_cycle: float) -> tuple[dict, list[dict]]:
         **{name: median.get(name) for name in ("wavelengths_across", "q2", "q4", "q6", "significance")},
         "lag1": response.get("lag1"), "lag2": response.get("lag2"),
     })
+    kept = [r["wavelength"] for r in landings if r["cycle"] >= from_cycle - CYCLE_TOLERANCE and np.isfinite(r["wavelength"])]
+    row["wavelength_p25"], row["wavelength_p75"] = (np.percentile(kept, [25, 75]) if kept else (math.nan, math.nan))
     return row, landings
 
 
@@ -75,10 +80,11 @@ def main(argv=None) -> int:
                       key=lambda m: (round(m[0]["gamma"], 6), m[0]["frequency"], m[0]["name"]))
     rows = [row for row, _ in measured]
     print(f"{'run':32s} {'Gamma':>5s} {'f [Hz]':>7s} {'f*':>5s} {'landings':>8s} {'label':>10s} {'temporal':>8s} "
-          f"{'lambda [mm]':>11s} {'lambda/h':>8s} {'across':>6s} {'lag1':>6s} {'lag2':>6s}  labels")
+          f"{'lambda [mm]':>11s} {'IQR [mm]':>13s} {'lambda/h':>8s} {'across':>6s} {'lag1':>6s} {'lag2':>6s}  labels")
     for r in rows:
         print(f"{r['name'][-32:]:32s} {r['gamma']:5.2f} {r['frequency']:7.2f} {r['f_star']:5.2f} {r['landings']:8d} "
               f"{r['label']:>10s} {r['temporal']:>8s} {r['wavelength'] * 1e3:11.3f} "
+              f"{r['wavelength_p25'] * 1e3:6.3f}-{r['wavelength_p75'] * 1e3:6.3f} "
               f"{r['wavelength'] / r['layer_depth']:8.2f} {as_float(r['wavelengths_across']):6.2f} "
               f"{as_float(r['lag1']):6.2f} {as_float(r['lag2']):6.2f}  {r['label_counts']}")
     if args.csv:
