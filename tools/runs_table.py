@@ -99,7 +99,9 @@ def main(argv=None) -> int:
                                args.fits or args.png.with_suffix(".fits.json"))
         for key, fit in fits.items():
             print(f"Gamma {key}: lambda = c / f with c = {fit['c'] * 1e3:.4g} mm Hz over {fit['points']} points, "
-                  f"rms residual {fit['rms_residual'] * 1e3:.3g} mm")
+                  f"rms residual {fit['rms_residual'] * 1e3:.3g} mm; amplitude = c / f with c = "
+                  f"{fit['amplitude_c'] * 1e3:.4g} mm Hz over {fit['amplitude_points']} points, rms residual "
+                  f"{fit['amplitude_rms_residual'] * 1e3:.3g} mm")
     return 0
 
 

@@ -329,7 +329,7 @@ def plot_pattern_map(agg, path):
 
 
 def plot_wavelength(agg, path, fits_path):
-    """Wavelength and amplitude against f per Gamma, with lambda = c / f fits (written to fits_path),
+    """Wavelength and amplitude against f per Gamma, each with a c / f fit (written to fits_path),
     and the dimensionless wavelength lambda / h against f* = f sqrt(h / g)."""
     import matplotlib
 
@@ -349,13 +349,19 @@ def plot_wavelength(agg, path, fits_path):
         lam, lam_s = np.array([r["wavelength_mean"] for r in rows]), np.array([r["wavelength_std"] for r in rows])
         amp, amp_s = np.array([r["amplitude_mean"] for r in rows]), np.array([r["amplitude_std"] for r in rows])
         c, n, rms = fit_inverse(f, lam)
-        fits[f"{gamma:g}"] = {"gamma": gamma, "c": c, "c_unit": "m Hz", "points": n, "rms_residual": rms}
+        c_amp, n_amp, rms_amp = fit_inverse(f, amp)
+        fits[f"{gamma:g}"] = {"gamma": gamma, "c": c, "c_unit": "m Hz", "points": n, "rms_residual": rms,
+                              "amplitude_c": c_amp, "amplitude_points": n_amp, "amplitude_rms_residual": rms_amp}
         line = a1.errorbar(f, lam * 1e3, yerr=np.nan_to_num(lam_s) * 1e3, fmt="o", ms=4, capsize=2,
                            label=f"Gamma {gamma:g}")
         if n:
             ff = np.linspace(np.nanmin(f[np.isfinite(lam)]), np.nanmax(f[np.isfinite(lam)]), 100)
             a1.plot(ff, c / ff * 1e3, "-", color=line[0].get_color(), lw=1, label=f"c/f, c = {c * 1e3:.3g} mm Hz")
-        a2.errorbar(f, amp * 1e3, yerr=np.nan_to_num(amp_s) * 1e3, fmt="o-", ms=4, capsize=2, label=f"Gamma {gamma:g}")
+        a2.errorbar(f, amp * 1e3, yerr=np.nan_to_num(amp_s) * 1e3, fmt="o", ms=4, capsize=2,
+                    color=line[0].get_color(), label=f"Gamma {gamma:g}")
+        if n_amp:
+            ff = np.linspace(np.nanmin(f[np.isfinite(amp)]), np.nanmax(f[np.isfinite(amp)]), 100)
+            a2.plot(ff, c_amp / ff * 1e3, "-", color=line[0].get_color(), lw=1, label=f"c/f, c = {c_amp * 1e3:.3g} mm Hz")
         h = np.array([r.get("layer_depth_mean", math.nan) for r in rows])
         f_star = np.array([r.get("f_star_mean", math.nan) for r in rows])
         a3.errorbar(f_star, lam / h, yerr=np.nan_to_num(lam_s) / h, fmt="o-", ms=4, capsize=2,
