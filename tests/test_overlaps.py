@@ -32,16 +32,18 @@ def test_unequal_spheres_and_the_floor():
 
 
 def test_overlaps_within_float32_rounding_are_not_counted():
-    """A square lattice (4 contacts a grain) with overlaps of 6e-8 d: float64 positions see them,
-    float32 positions (the trajectory's frames) cannot, and say so instead of reporting noise."""
+    """A square lattice (4 contacts a grain) with overlaps of 6e-8 d: the exact geometry has them,
+    float32 positions (the trajectory's frames) cannot resolve them, so by default neither counts
+    them, and the stats say so instead of reporting rounding noise."""
     n, L = 50, 50 * D * (1 - 6e-8)
     g = (np.arange(n) + 0.5) * L / n
     X, Y = np.meshgrid(g, g)
     pos = np.column_stack([X.ravel(), Y.ravel(), np.full(n * n, 3 * D)])
-    exact = contact_overlaps(pos, np.full(n * n, D), (L, L, 10 * D))
+    exact = contact_overlaps(pos, np.full(n * n, D), (L, L, 10 * D), noise=0.0)
     assert exact.contacts_per_particle == pytest.approx(4.0) and exact.mean == pytest.approx(6e-8, rel=1e-3)
-    rounded = contact_overlaps(pos.astype(np.float32), np.full(n * n, D), (L, L, 10 * D))
-    assert rounded.noise > 1e-10 and rounded.contacts_per_particle == 0.0 and np.isnan(rounded.mean)
+    for positions in (pos, pos.astype(np.float32)):
+        s = contact_overlaps(positions, np.full(n * n, D), (L, L, 10 * D))
+        assert s.noise > 1e-10 and s.contacts_per_particle == 0.0 and np.isnan(s.mean)
 
 
 def test_a_random_bed_matches_brute_force():

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import warpdem
+from warpdem.analysis.overlaps import position_noise
 from warpdem.checkpoint import CHECKPOINT_FORMAT, CheckpointError, read_meta
 from warpdem.contacts import convert_layout
 from warpdem.kernels.ids import WALL_NAMES
@@ -64,10 +65,16 @@ def test_in_memory_run_equals_the_folder_run(tmp_path, two_cases):
     assert a.summary is not None and folder.summary is not None and (tmp_path / "a" / "analysis").is_dir()
     assert a.summary["count"] == folder.summary["count"] == int(np.count_nonzero(np.array(a.frames.kind) == 1)) >= 1
     assert a.summary["labels"] == folder.summary["labels"]
+    # overlaps are differences of nearly equal positions: float32 frames move them by up to their
+    # rounding (warpdem.analysis.overlaps.position_noise), relative to the smallest contact distance
+    rounding = position_noise(np.asarray(a.frames.positions[-1])) / float(np.min(a.state["diameter"]))
+    overlap_columns = {"overlap_mean", "overlap_p99", "overlap_max", "floor_overlap_max"}
     for name, value in a.summary["median"].items():
         other = folder.summary["median"][name]
         if value is None or other is None or not np.isfinite(value):
             assert (other is None or not np.isfinite(other)) == (value is None or not np.isfinite(value)), name
+        elif name in overlap_columns:
+            assert other == pytest.approx(value, abs=rounding), name
         else:
             assert other == pytest.approx(value, rel=1e-4, abs=1e-9), name
     assert folder.frames is None and folder.run_dir == tmp_path / "a"

@@ -4,8 +4,9 @@ A soft spring (a smaller Young's modulus, for a larger time step) is acceptable 
 overlaps stay small against the grains. :func:`contact_overlaps` measures them in a frame of the
 container frame (floor at z = 0; periodic x, y wrapped): for every touching pair the overlap
 delta = r_i + r_j - |x_i - x_j| relative to the contact distance r_i + r_j, and for every grain
-on the floor r_i - z_i relative to its diameter. Overlaps within the positions' rounding are not
-counted: float32 frames resolve about 2e-5 of a 0.16 mm grain in a 1.28 cm box, so a stiff
+on the floor r_i - z_i relative to its diameter. Overlaps within float32 rounding are not counted
+(for float64 positions too, so that both count the same contacts): float32 frames resolve about
+2e-5 of a 0.16 mm grain in a 1.28 cm box, so a stiff
 spring's resting overlaps are invisible here; the run's observables ``overlap_mean`` /
 ``overlap_max`` (the engine's stored float64 overlaps, docs/output.md) see them.
 """
@@ -31,18 +32,18 @@ class OverlapStats:
 
 
 def position_noise(positions) -> float:
-    """How far rounding can move a distance between two of ``positions`` [m]: 2 eps |x|max of
-    their dtype (float32 frames: 3e-9 m at 1.28 cm, which is 2e-5 of a 0.16 mm grain)."""
+    """How far float32 rounding can move a distance between two of ``positions`` [m]: 2 eps32 |x|max
+    (3e-9 m at 1.28 cm, 2e-5 of a 0.16 mm grain), whatever their dtype, so that in-memory float64
+    frames and the float32 frames of a trajectory file count the same contacts."""
     x = np.asarray(positions)
-    eps = np.finfo(x.dtype).eps if np.issubdtype(x.dtype, np.floating) else np.finfo(np.float64).eps
-    return float(2 * eps * np.abs(x).max()) if x.size else 0.0
+    return float(2 * np.finfo(np.float32).eps * np.abs(x).max()) if x.size else 0.0
 
 
 def contact_overlaps(positions, diameters, edges, periodic=(True, True), noise=None) -> OverlapStats:
     """``positions`` (N, 3) [m] in the container frame, ``diameters`` (N,) [m], ``edges`` the box
-    (Lx, Ly, ...) [m], ``periodic`` (x, y); overlaps up to ``noise`` [m] (default: the positions'
-    own rounding, :func:`position_noise`) are not counted: a stiff spring's resting overlaps
-    (1e-11 m) are below what float32 frames resolve, its impacts are not."""
+    (Lx, Ly, ...) [m], ``periodic`` (x, y); overlaps up to ``noise`` [m] (default: float32
+    rounding, :func:`position_noise`) are not counted: a stiff spring's resting overlaps (1e-11 m)
+    are below what float32 frames resolve, its impacts are not."""
     if noise is None:
         noise = position_noise(positions)
     x = np.array(positions, dtype=np.float64)

@@ -37,7 +37,7 @@ from .. import jsonio
 from ..h5md import Trajectory
 from .amplitude import vertical_amplitude
 from .heightfield import height_field
-from .overlaps import contact_overlaps, position_noise
+from .overlaps import contact_overlaps
 from .pattern import analyze_field
 from .segregation import lacey_index_auto, segregation_profile
 from .symmetry import FLAT_RMS_D
@@ -98,10 +98,9 @@ def _frequency(f):
     return float(cfg["vibration"]["frequency"])
 
 
-def analyze_frame(position, info, resolution, noise=None):
+def analyze_frame(position, info, resolution):
     """One frame's row of ``landings.csv`` (without its time and correlation columns), its height
-    field and segregation profile; ``noise`` [m]: the positions' rounding (overlaps within it are
-    not counted; default: that of ``position``'s dtype)."""
+    field and segregation profile."""
     d, s = info["diameter"], info["species"]
     lengths = info["edges"][:2]
     hf = height_field(position, d, lengths, resolution, periodic=info["periodic"])
@@ -109,7 +108,7 @@ def analyze_frame(position, info, resolution, noise=None):
     row = _pattern_row(hf, d)
     row.update(vertical_extension=amp.extension, peak_to_valley=amp.peak_to_valley,
                vertical_extension_robust=amp.extension_robust, peak_to_valley_robust=amp.peak_to_valley_robust)
-    ov = contact_overlaps(position, d, info["edges"], info["periodic"], noise=noise)
+    ov = contact_overlaps(position, d, info["edges"], info["periodic"])  # within float32 rounding: not counted
     row.update(contacts_per_particle=ov.contacts_per_particle, overlap_mean=ov.mean, overlap_p99=ov.p99,
                overlap_max=ov.max, floor_overlap_max=ov.floor_max)
     seg = None
@@ -149,9 +148,7 @@ def analyze_frames(positions, info, *, frequency, resolution=None, frames="landi
     rows, profiles, fields = [], [], []
     chosen = np.flatnonzero(select)
     for k in chosen:
-        stored = positions[k]  # float32 in trajectory files: overlaps within its rounding are not counted
-        row, field, seg = analyze_frame(np.asarray(stored, dtype=np.float64), info, resolution,
-                                        noise=position_noise(stored))
+        row, field, seg = analyze_frame(np.asarray(positions[k], dtype=np.float64), info, resolution)
         cycle = float(info["time"][k] * frequency)
         row.update(step=int(info["step"][k]), time=float(info["time"][k]), cycle=cycle, phase=cycle % 1.0)
         rows.append(row)
