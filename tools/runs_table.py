@@ -1,7 +1,7 @@
 """The sweep table, wavelength figure and pattern map of run folders from several sweeps and studies
 (issue 15: the reduced pattern map of part 2, the paper's Fig. 5 analogue of part 3).
 
-    python tools/runs_table.py RUN_DIR [RUN_DIR ...] --from-cycle 10 \
+    python tools/runs_table.py RUN_DIR[@C] [RUN_DIR[@C] ...] --from-cycle 10 \
         [--csv OUT.csv] [--png OUT.png] [--fits OUT.json] [--map MAP.png] [--cycles CYCLES.png]
 
 Each RUN_DIR (a run folder or a sweep's point folder) is analysed in memory as ``warpdem analyze
@@ -34,12 +34,13 @@ from warpdem.config import load_config
 from warpdem.sweep.results import (MARKERS, aggregate, as_float, plot_pattern_map, plot_wavelength, point_columns,
                                    point_row, write_csv)
 
-EXTRA = ["label_counts", "wavelength_p25", "wavelength_p75", "wavelengths_across", "q2", "q4", "q6", "significance",
+EXTRA = ["from_cycle", "label_counts", "wavelength_p25", "wavelength_p75", "wavelengths_across", "q2", "q4", "q6", "significance",
          "lag1", "lag2"]
 
 
 def scan_row(run_dir: Path, from_cycle: float) -> tuple[dict, list[dict]]:
-    """One run's table row, its analysis summary taken from ``from_cycle`` on, and its landings' rows."""
+    """One run's table row (with its ``from_cycle``), its analysis summary taken from ``from_cycle``
+    on, and its landings' rows."""
     landings, _, summary = summarize_run(run_dir, from_cycle=from_cycle)
     task = {"name": _name(run_dir), "params": {}}
     record = run_dir / "point.json"  # a sweep point: its layer depth (a chain point's config has a particle file)
@@ -49,6 +50,7 @@ def scan_row(run_dir: Path, from_cycle: float) -> tuple[dict, list[dict]]:
     median = summary.get("median") or {}
     response = summary.get("temporal_response_of_landings") or {}
     row.update({
+        "from_cycle": from_cycle,
         "label_counts": ";".join(f"{k}:{v}" for k, v in sorted((summary.get("labels") or {}).items())),
         **{name: median.get(name) for name in ("wavelengths_across", "q2", "q4", "q6", "significance")},
         "lag1": response.get("lag1"), "lag2": response.get("lag2"),
@@ -68,7 +70,7 @@ def _name(run_dir: Path) -> str:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("runs", nargs="+", type=Path)
+    p.add_argument("runs", nargs="+", help="run folders; RUN_DIR@C analyses that run from cycle C on")
     p.add_argument("--from-cycle", type=float, default=10.0, help="summary over the landings from this cycle on")
     p.add_argument("--csv", type=Path, help="the table, one row per run")
     p.add_argument("--png", type=Path, help="the figure (needs matplotlib)")
@@ -76,7 +78,9 @@ def main(argv=None) -> int:
     p.add_argument("--map", type=Path, help="the pattern map (needs matplotlib)")
     p.add_argument("--cycles", type=Path, help="label and landing-to-landing correlation against cycle, per run")
     args = p.parse_args(argv)
-    measured = sorted((scan_row(r, args.from_cycle) for r in args.runs),
+    runs = [(Path(r.rsplit("@", 1)[0]), float(r.rsplit("@", 1)[1])) if "@" in r else (Path(r), args.from_cycle)
+            for r in args.runs]
+    measured = sorted((scan_row(run, cycle) for run, cycle in runs),
                       key=lambda m: (round(m[0]["gamma"], 6), m[0]["frequency"], m[0]["name"]))
     rows = [row for row, _ in measured]
     print(f"{'run':32s} {'Gamma':>5s} {'f [Hz]':>7s} {'f*':>5s} {'landings':>8s} {'label':>10s} {'temporal':>8s} "
@@ -90,7 +94,7 @@ def main(argv=None) -> int:
     if args.csv:
         write_csv(args.csv, rows, point_columns([]) + EXTRA)
     if args.cycles:
-        plot_cycles(measured, args.from_cycle, args.cycles)
+        plot_cycles(measured, args.cycles)
     folded = aggregate(rows, ["gamma", "frequency"])
     if args.map:
         plot_pattern_map(folded, args.map)
@@ -105,7 +109,7 @@ def main(argv=None) -> int:
     return 0
 
 
-def plot_cycles(measured, from_cycle, path):
+def plot_cycles(measured, path):
     """Each run's landings against cycle: correlation with the landing before, marked by label."""
     import matplotlib
 
@@ -125,7 +129,7 @@ def plot_cycles(measured, from_cycle, path):
             ax.scatter([c], [r], marker=marker, s=22, color=colour,
                        label=row["label"] if row["label"] not in shown else None)
             shown.add(row["label"])
-        ax.axvline(from_cycle, ls="--", color="0.5", lw=0.8)
+        ax.axvline(meta["from_cycle"], ls="--", color="0.5", lw=0.8)
         ax.axhline(0.0, color="0.85", lw=0.6)
         ax.set_title(f"{meta['name']}: Gamma {meta['gamma']:.2f}, f* {meta['f_star']:.2f}", fontsize=8)
         ax.set_xlabel("cycle", fontsize=8)
