@@ -77,7 +77,7 @@ def run_point(task: dict, previous: dict | None = None) -> dict:
     deadline = time.monotonic() + float(task.get("busy_timeout", 3600.0))
     while True:
         record = read_record(folder)
-        if _ran(record, task) and record.get("analysis") == analysis_settings(task):
+        if _ran(record, task) and _analysed_as(record, task):
             return _reply(task, record, skipped=True)
         try:
             lock = PointLock(folder)
@@ -94,7 +94,7 @@ def run_point(task: dict, previous: dict | None = None) -> dict:
     try:
         record = read_record(folder)  # the other process may have finished it meanwhile
         if _ran(record, task):
-            if record.get("analysis") == analysis_settings(task):
+            if _analysed_as(record, task):
                 return _reply(task, record, skipped=True)
             return _reply(task, _reanalyse(task, folder, record))
         return _reply(task, _attempts(task, folder, previous))
@@ -111,6 +111,11 @@ def analysis_settings(task) -> dict:
 def _ran(record, task) -> bool:
     """Whether ``record`` is this point's, finished (its result may have other analysis settings)."""
     return bool(record) and record.get("status") == "finished" and record.get("point_hash") == task["key"]
+
+
+def _analysed_as(record, task) -> bool:
+    """Whether ``record``'s row was made with the task's analysis settings."""
+    return record.get("analysis") == analysis_settings(task)
 
 
 def _reanalyse(task, folder, record):
