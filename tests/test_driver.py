@@ -123,6 +123,29 @@ def test_a_flight_of_over_two_cycles_is_measured_against_its_landing_not_its_loo
     assert found == rises, (found, rises)
 
 
+def test_landing_detector_memory_is_bounded_and_its_state_resumes_exactly():
+    """Over 40 cycles the detector keeps only its four-cycle peak window; a detector rebuilt from
+    its state_dict at any poll calls the same later landings as the uninterrupted one."""
+    from warpdem.operations import LANDING_PEAK_CYCLES, LandingDetector
+
+    rng = np.random.default_rng(5)
+    polls = []
+    for _ in range(40):  # flights of random length, loose grains in flight
+        flight = [int(rng.random() < 0.1) * 3 for _ in range(int(rng.integers(20, 60)))]
+        polls += [900] * 16 + [400, 120, 30, 5, 0] + flight + [4, 71, 658, 905]
+    whole = LandingDetector(polls_per_cycle=64)
+    found = _landing_polls(whole, polls)
+    assert len(found) == 40, len(found)
+    assert len(whole.history) == LANDING_PEAK_CYCLES * 64
+    for cut in (10, 500, 1777):
+        first = LandingDetector(polls_per_cycle=64)
+        before = _landing_polls(first, polls[:cut])
+        second = LandingDetector(polls_per_cycle=64)
+        second.load_state_dict(first.state_dict())
+        after = [cut + k for k in _landing_polls(second, polls[cut:])]
+        assert before + after == found, cut
+
+
 def test_resume_after_sigkill_equals_uninterrupted(tmp_path, finished_run):
     cfg = small_config(tmp_path)
     out = tmp_path / "killed"

@@ -28,6 +28,7 @@ container is at rest). Default operations (:func:`default_operations`) follow ``
 from __future__ import annotations
 
 import math
+from collections import deque
 
 import numpy as np
 
@@ -130,7 +131,9 @@ class LandingDetector:
         self.polls_per_cycle = polls_per_cycle
         self.fraction = fraction
         self.min_airborne = max(1, polls_per_cycle // 32)
-        self.history: list[int] = []
+        # the floor contacts of the last LANDING_PEAK_CYCLES cycles only: memory stays bounded on long runs
+        self.history: deque[int] = deque(maxlen=LANDING_PEAK_CYCLES * polls_per_cycle)
+        self.polls = 0  # polls fed so far
         self.airborne = 0  # consecutive airborne polls
         self.last_landing_poll = -10**9
 
@@ -145,9 +148,9 @@ class LandingDetector:
         layer at e = 0.7, docs/output.md.)
         """
         self.history.append(int(contacts))
-        window = self.history[-LANDING_PEAK_CYCLES * self.polls_per_cycle:]
-        peak = max(window)
-        poll = len(self.history) - 1
+        peak = max(self.history)
+        poll = self.polls
+        self.polls += 1
         airborne = peak > 0 and contacts <= self.fraction * peak
         landed = contacts >= 1 and contacts > self.fraction * peak
         refractory = poll - self.last_landing_poll < self.polls_per_cycle // 2
@@ -159,13 +162,14 @@ class LandingDetector:
         return False
 
     def state_dict(self):
-        return {"history": self.history[-LANDING_PEAK_CYCLES * self.polls_per_cycle:], "airborne": self.airborne,
-                "since_landing": len(self.history) - self.last_landing_poll}
+        return {"history": list(self.history), "airborne": self.airborne,
+                "since_landing": self.polls - self.last_landing_poll}
 
     def load_state_dict(self, state):
-        self.history = list(state["history"])
+        self.history = deque(state["history"], maxlen=self.history.maxlen)
+        self.polls = len(self.history)
         self.airborne = state["airborne"]
-        self.last_landing_poll = len(self.history) - state["since_landing"]
+        self.last_landing_poll = self.polls - state["since_landing"]
 
 
 class LandingSnapshots(Operation):
