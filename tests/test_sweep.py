@@ -139,6 +139,19 @@ def test_configs_sweeps_expand():
         assert {k: v for k, v in p.mapping.items() if k != "name"} == paper and p.name == f"{kind}_g{g:g}_f{f:g}"
 
 
+@pytest.mark.parametrize("path", sorted((ROOT / "configs" / "sweeps").glob("*.yaml")), ids=lambda p: p.name)
+def test_every_shipped_sweep_expands_to_valid_configs(path):
+    """Each sweep file loads, and each of its points is a config the engine accepts (f* resolved
+    to a frequency, the axis value set)."""
+    from warpdem.config import SimulationConfig
+
+    sweep = load_sweep(path)
+    assert sweep.points
+    for p in sweep.points:
+        config = SimulationConfig.from_mapping(p.mapping)
+        assert config.vibration.frequency > 0, p.name
+
+
 # ---------------------------------------------------------------- runs
 @pytest.fixture(scope="module")
 def swept(tmp_path_factory):
