@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from warpdem.analysis.run import CYCLE_TOLERANCE, summarize_run
+from warpdem.analysis.run import from_cycle_on, summarize_run
 from warpdem.config import load_config
 from warpdem.sweep.results import (MARKERS, aggregate, as_float, plot_pattern_map, plot_wavelength, point_columns,
                                    point_row, write_csv)
@@ -55,7 +55,8 @@ def scan_row(run_dir: Path, from_cycle: float) -> tuple[dict, list[dict]]:
         **{name: median.get(name) for name in ("wavelengths_across", "q2", "q4", "q6", "significance")},
         "lag1": response.get("lag1"), "lag2": response.get("lag2"),
     })
-    kept = [r["wavelength"] for r in landings if r["cycle"] >= from_cycle - CYCLE_TOLERANCE and np.isfinite(r["wavelength"])]
+    on = from_cycle_on([r["cycle"] for r in landings], from_cycle)
+    kept = [r["wavelength"] for r, keep in zip(landings, on) if keep and np.isfinite(r["wavelength"])]
     row["wavelength_p25"], row["wavelength_p75"] = (np.percentile(kept, [25, 75]) if kept else (math.nan, math.nan))
     return row, landings
 

@@ -161,7 +161,7 @@ def analyze_frames(positions, info, *, frequency, resolution=None, frames="landi
     for n, i in enumerate(landing):  # disordered, but inverting against a landing within two: isotropic
         if rows[i]["label"] == "disordered" and _inverts(rows, landing, n):
             rows[i].update(_pattern_row(fields[i], info["diameter"], subharmonic=True))
-    settled = _settled([r["cycle"] for r in rows], from_cycle)
+    settled = from_cycle_on([r["cycle"] for r in rows], from_cycle)
     kept = [r for r, s in zip(rows, settled) if s]
     settled_landings = [i for i in landing if settled[i]]
     landing_response = _sequence_response([fields[i] for i in settled_landings],
@@ -196,7 +196,7 @@ def check_from_cycle(from_cycle) -> float:
 CYCLE_TOLERANCE = 1e-3
 
 
-def _settled(cycle, from_cycle) -> np.ndarray:
+def from_cycle_on(cycle, from_cycle) -> np.ndarray:
     """Whether frames at drive cycle ``cycle`` (array) count for a summary from ``from_cycle`` on."""
     return np.asarray(cycle, dtype=float) >= from_cycle - CYCLE_TOLERANCE
 
@@ -273,7 +273,7 @@ def _sequence_response(fields, sigma=None):
 def _temporal(positions, info, resolution, frequency, from_cycle=0.0):
     """Temporal response per snapshot phase, over the cycles from ``from_cycle`` on (phase frames only)."""
     result = {}
-    settled = _settled(np.asarray(info["time"], dtype=float) * frequency, from_cycle) if from_cycle > 0 else True
+    settled = from_cycle_on(np.asarray(info["time"], dtype=float) * frequency, from_cycle) if from_cycle > 0 else True
     phase_frames = np.flatnonzero((np.asarray(info["kind"]) == 0) & settled)
     phases = np.round(info["phase"][phase_frames], 3) % 1.0  # snapshot phases are exact to ~dt/T
     for ph in np.unique(phases):
