@@ -532,9 +532,15 @@ def test_inverse_frequency_fit_and_wavelength_figure(tmp_path):
     assert fit_inverse(f, lam * 0 + 0.12 / f)[0] == pytest.approx(0.12, rel=1e-12)
     agg = [{"gamma_mean": g, "frequency_mean": ff, "wavelength_mean": c0 / ff, "wavelength_std": math.nan,
             "amplitude_mean": 4e-3 / ff, "amplitude_std": 1e-5, "layer_depth_mean": 1.12e-3,
-            "f_star_mean": ff * math.sqrt(1.12e-3 / 9.81)} for g, c0 in ((2.9, 0.1), (4.0, 0.15)) for ff in f]
+            "f_star_mean": ff * math.sqrt(1.12e-3 / 9.81), "label": "squares"} for g, c0 in ((2.9, 0.1), (4.0, 0.15))
+           for ff in f]
+    # a point without a pattern (its wavelength from a minority of frames, here the box) is drawn, not fitted
+    agg.append({**agg[0], "frequency_mean": 50.0, "wavelength_mean": 0.0128, "amplitude_mean": 1e-3,
+                "label": "disordered"})
     fits = plot_wavelength(agg, tmp_path / "w.png", tmp_path / "fits.json")
     assert fits["4"]["c"] == pytest.approx(0.15, rel=1e-12) and fits["2.9"]["points"] == 4
+    assert fits["2.9"]["c"] == pytest.approx(0.1, rel=1e-12)
+    assert fits["2.9"]["excluded"] == [{"frequency": 50.0, "label": "disordered"}] and fits["4"]["excluded"] == []
     assert fits["2.9"]["amplitude_c"] == pytest.approx(4e-3, rel=1e-12) and fits["2.9"]["amplitude_points"] == 4
     assert json.loads((tmp_path / "fits.json").read_text())["2.9"]["c"] == pytest.approx(0.1)
     assert (tmp_path / "w.png").stat().st_size > 10_000

@@ -328,9 +328,17 @@ def plot_pattern_map(agg, path):
     plt.close(fig)
 
 
+#: Majority labels of a point without a pattern: its wavelength and amplitude are drawn (open
+#: markers) but not fitted, since they measure noise or the pattern of a minority of its frames.
+NO_PATTERN = ("flat", "disordered", "no_landing", "none")
+
+
 def plot_wavelength(agg, path, fits_path):
     """Wavelength and amplitude against f per Gamma, each with a c / f fit (written to fits_path),
-    and the dimensionless wavelength lambda / h against f* = f sqrt(h / g)."""
+    and the dimensionless wavelength lambda / h against f* = f sqrt(h / g).
+
+    The fits take the points whose majority ``label`` is a pattern (not one of NO_PATTERN; a row
+    without a label counts as one); the others are drawn open and listed under ``excluded``."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -348,12 +356,21 @@ def plot_wavelength(agg, path, fits_path):
         f = np.array([r["frequency_mean"] for r in rows])
         lam, lam_s = np.array([r["wavelength_mean"] for r in rows]), np.array([r["wavelength_std"] for r in rows])
         amp, amp_s = np.array([r["amplitude_mean"] for r in rows]), np.array([r["amplitude_std"] for r in rows])
-        c, n, rms = fit_inverse(f, lam)
-        c_amp, n_amp, rms_amp = fit_inverse(f, amp)
+        pattern = np.array([r.get("label", "pattern") not in NO_PATTERN for r in rows], bool)
+        c, n, rms = fit_inverse(f[pattern], lam[pattern])
+        c_amp, n_amp, rms_amp = fit_inverse(f[pattern], amp[pattern])
         fits[f"{gamma:g}"] = {"gamma": gamma, "c": c, "c_unit": "m Hz", "points": n, "rms_residual": rms,
-                              "amplitude_c": c_amp, "amplitude_points": n_amp, "amplitude_rms_residual": rms_amp}
-        line = a1.errorbar(f, lam * 1e3, yerr=np.nan_to_num(lam_s) * 1e3, fmt="o", ms=4, capsize=2,
-                           label=f"Gamma {gamma:g}")
+                              "amplitude_c": c_amp, "amplitude_points": n_amp, "amplitude_rms_residual": rms_amp,
+                              "excluded": [{"frequency": float(r["frequency_mean"]), "label": r.get("label")}
+                                           for r, p in zip(rows, pattern) if not p]}
+        line = a1.errorbar(f[pattern], lam[pattern] * 1e3, yerr=np.nan_to_num(lam_s[pattern]) * 1e3, fmt="o", ms=4,
+                           capsize=2, label=f"Gamma {gamma:g}")
+        if not pattern.all():
+            a1.plot(f[~pattern], lam[~pattern] * 1e3, "o", ms=5, mfc="none", color=line[0].get_color(),
+                    label=f"Gamma {gamma:g}, no pattern (not fitted)")
+            a2.plot(f[~pattern], amp[~pattern] * 1e3, "o", ms=5, mfc="none", color=line[0].get_color())
+        f, lam, lam_s, amp, amp_s = f[pattern], lam[pattern], lam_s[pattern], amp[pattern], amp_s[pattern]
+        rows = [r for r, p in zip(rows, pattern) if p]
         if n:
             ff = np.linspace(np.nanmin(f[np.isfinite(lam)]), np.nanmax(f[np.isfinite(lam)]), 100)
             a1.plot(ff, c / ff * 1e3, "-", color=line[0].get_color(), lw=1, label=f"c/f, c = {c * 1e3:.3g} mm Hz")
