@@ -57,7 +57,8 @@ def scan_row(run_dir: Path, from_cycle: float) -> tuple[dict, list[dict]]:
     })
     on = from_cycle_on([r["cycle"] for r in landings], from_cycle)
     kept = [r["wavelength"] for r, keep in zip(landings, on) if keep and np.isfinite(r["wavelength"])]
-    row["wavelength_p25"], row["wavelength_p75"] = (np.percentile(kept, [25, 75]) if kept else (math.nan, math.nan))
+    row["wavelength_p25"], row["wavelength_p75"] = ([float(q) for q in np.percentile(kept, [25, 75])] if kept
+                                                    else (math.nan, math.nan))
     return row, landings
 
 
