@@ -333,6 +333,11 @@ def plot_pattern_map(agg, path):
 NO_PATTERN = ("flat", "disordered", "no_landing", "none")
 
 
+def _columns(rows, *keys):
+    """One float array per key over ``rows`` (NaN where a row lacks the key)."""
+    return [np.array([r.get(k, math.nan) for r in rows], dtype=float) for k in keys]
+
+
 def plot_wavelength(agg, path, fits_path):
     """Wavelength and amplitude against f per Gamma, each with a c / f fit (written to fits_path),
     and the dimensionless wavelength lambda / h against f* = f sqrt(h / g).
@@ -353,36 +358,34 @@ def plot_wavelength(agg, path, fits_path):
             by_gamma.setdefault(round(g, 3), []).append(r)
     for gamma, rows in sorted(by_gamma.items()):
         rows = sorted(rows, key=lambda r: r["frequency_mean"])
-        f = np.array([r["frequency_mean"] for r in rows])
-        lam, lam_s = np.array([r["wavelength_mean"] for r in rows]), np.array([r["wavelength_std"] for r in rows])
-        amp, amp_s = np.array([r["amplitude_mean"] for r in rows]), np.array([r["amplitude_std"] for r in rows])
-        pattern = np.array([r.get("label", "pattern") not in NO_PATTERN for r in rows], bool)
-        c, n, rms = fit_inverse(f[pattern], lam[pattern])
-        c_amp, n_amp, rms_amp = fit_inverse(f[pattern], amp[pattern])
+        fitted = [r for r in rows if r.get("label", "pattern") not in NO_PATTERN]
+        excluded = [r for r in rows if r.get("label", "pattern") in NO_PATTERN]
+        f, lam, lam_s, amp, amp_s = _columns(fitted, "frequency_mean", "wavelength_mean", "wavelength_std",
+                                             "amplitude_mean", "amplitude_std")
+        c, n, rms = fit_inverse(f, lam)
+        c_amp, n_amp, rms_amp = fit_inverse(f, amp)
         fits[f"{gamma:g}"] = {"gamma": gamma, "c": c, "c_unit": "m Hz", "points": n, "rms_residual": rms,
                               "amplitude_c": c_amp, "amplitude_points": n_amp, "amplitude_rms_residual": rms_amp,
                               "excluded": [{"frequency": float(r["frequency_mean"]), "label": r.get("label")}
-                                           for r, p in zip(rows, pattern) if not p]}
-        line = a1.errorbar(f[pattern], lam[pattern] * 1e3, yerr=np.nan_to_num(lam_s[pattern]) * 1e3, fmt="o", ms=4,
-                           capsize=2, label=f"Gamma {gamma:g}")
-        if not pattern.all():
-            a1.plot(f[~pattern], lam[~pattern] * 1e3, "o", ms=5, mfc="none", color=line[0].get_color(),
-                    label=f"Gamma {gamma:g}, no pattern (not fitted)")
-            a2.plot(f[~pattern], amp[~pattern] * 1e3, "o", ms=5, mfc="none", color=line[0].get_color())
-        f, lam, lam_s, amp, amp_s = f[pattern], lam[pattern], lam_s[pattern], amp[pattern], amp_s[pattern]
-        rows = [r for r, p in zip(rows, pattern) if p]
+                                           for r in excluded]}
+        line = a1.errorbar(f, lam * 1e3, yerr=np.nan_to_num(lam_s) * 1e3, fmt="o", ms=4, capsize=2,
+                           label=f"Gamma {gamma:g}")
+        colour = line[0].get_color()
+        if excluded:
+            f_x, lam_x, amp_x = _columns(excluded, "frequency_mean", "wavelength_mean", "amplitude_mean")
+            a1.plot(f_x, lam_x * 1e3, "o", ms=5, mfc="none", color=colour, label=f"Gamma {gamma:g}, no pattern (not fitted)")
+            a2.plot(f_x, amp_x * 1e3, "o", ms=5, mfc="none", color=colour)
         if n:
             ff = np.linspace(np.nanmin(f[np.isfinite(lam)]), np.nanmax(f[np.isfinite(lam)]), 100)
-            a1.plot(ff, c / ff * 1e3, "-", color=line[0].get_color(), lw=1, label=f"c/f, c = {c * 1e3:.3g} mm Hz")
-        a2.errorbar(f, amp * 1e3, yerr=np.nan_to_num(amp_s) * 1e3, fmt="o", ms=4, capsize=2,
-                    color=line[0].get_color(), label=f"Gamma {gamma:g}")
+            a1.plot(ff, c / ff * 1e3, "-", color=colour, lw=1, label=f"c/f, c = {c * 1e3:.3g} mm Hz")
+        a2.errorbar(f, amp * 1e3, yerr=np.nan_to_num(amp_s) * 1e3, fmt="o", ms=4, capsize=2, color=colour,
+                    label=f"Gamma {gamma:g}")
         if n_amp:
             ff = np.linspace(np.nanmin(f[np.isfinite(amp)]), np.nanmax(f[np.isfinite(amp)]), 100)
-            a2.plot(ff, c_amp / ff * 1e3, "-", color=line[0].get_color(), lw=1, label=f"c/f, c = {c_amp * 1e3:.3g} mm Hz")
-        h = np.array([r.get("layer_depth_mean", math.nan) for r in rows])
-        f_star = np.array([r.get("f_star_mean", math.nan) for r in rows])
-        a3.errorbar(f_star, lam / h, yerr=np.nan_to_num(lam_s) / h, fmt="o-", ms=4, capsize=2,
-                    color=line[0].get_color(), label=f"Gamma {gamma:g}")
+            a2.plot(ff, c_amp / ff * 1e3, "-", color=colour, lw=1, label=f"c/f, c = {c_amp * 1e3:.3g} mm Hz")
+        h, f_star = _columns(fitted, "layer_depth_mean", "f_star_mean")
+        a3.errorbar(f_star, lam / h, yerr=np.nan_to_num(lam_s) / h, fmt="o-", ms=4, capsize=2, color=colour,
+                    label=f"Gamma {gamma:g}")
     for ax, what, x in ((a1, "wavelength [mm]", "f [Hz]"), (a2, "amplitude (peak-to-valley) [mm]", "f [Hz]"),
                         (a3, "wavelength / layer depth h", "f* = f sqrt(h/g)")):
         ax.set_xlabel(x)
