@@ -175,6 +175,44 @@ def test_tables_grow_mid_run_and_match_a_run_that_never_grew(device):
             np.testing.assert_allclose(a[key], b[key], rtol=0, atol=1e-9 * np.abs(b[key]).max())
 
 
+def test_multi_step_graphs_split_chunks_exactly():
+    """A chunk of k steps replays k // n graphs of n steps, then k % n one-step graphs; nothing is lost."""
+    from warpdem.integrator import graph_launches
+
+    for k in (1, 15, 16, 17, 100, 999):
+        for n in (1, 4, 16):
+            plan = graph_launches(k, n)
+            assert sum(size * launches for size, launches in plan) == k
+            assert all(launches > 0 for _, launches in plan)
+            assert [size for size, _ in plan] == sorted({size for size, _ in plan}, reverse=True)
+    assert graph_launches(100, 16) == [(16, 6), (1, 4)]
+    sim = _imploding_cloud("cpu", capacity=64)
+    for bad in (0, -3, 2.5, True):
+        with pytest.raises(ValueError, match="steps_per_graph"):
+            sim.steps_per_graph = bad
+    sim.steps_per_graph = 8
+    assert sim.steps_per_graph == 8
+
+
+def test_multi_step_graph_with_growth_matches_one_step_graphs(device):
+    """On a GPU, 16 steps to a graph (so a halted rebuild sits inside a graph launch, and the chunk of
+    the error-check interval ends on a remainder) follows the one-step-graph run to rounding."""
+    if wp.get_device(device).is_cpu:
+        pytest.skip("CUDA graphs only: the CPU launches kernel by kernel")
+    many = _imploding_cloud(device, capacity=2)
+    many.steps_per_graph = 16
+    one = _imploding_cloud(device, capacity=2)
+    steps = 3001
+    many.step(steps)
+    one.step(steps)
+    assert many.uses_graph and one.uses_graph
+    assert many.steps == one.steps == steps
+    assert len(many.neighbors.growths) > 0 and many.neighbor_rebuilds == one.neighbor_rebuilds
+    a, b = many.state(), one.state()
+    for key in ("position", "velocity", "angular_velocity"):
+        np.testing.assert_allclose(a[key], b[key], rtol=0, atol=1e-9 * np.abs(b[key]).max())
+
+
 def test_contact_rows_start_compact():
     """Without a configured capacity the pair table starts at INITIAL_CAPACITY slots, not the worst case."""
     from warpdem.neighbors import INITIAL_CAPACITY, estimate_capacity

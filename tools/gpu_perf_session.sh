@@ -53,4 +53,5 @@ bench "$ROOT" new_sorted "${SORTED_CASES-mixed binary_mixed}" sorted
 bench "$ROOT" new_reference "${REFERENCE_CASES-}" reference  # the straightforward engine (graph rows: bench_new)
 bench "$ROOT" new_stats "${STATS_CASES-binary}" stats
 bench "$ROOT" new_fp64 "${FP64_CASES-binary binary_mixed}" fp64  # float64 contact-history storage
+bench "$ROOT" new_graph16 "${GRAPH16_CASES-mixed}" graph16  # 16 steps to a graph launch
 tar czf "$OUT/perf.tar.gz" -C "$OUT" perf && rm -rf "$R"

@@ -215,6 +215,7 @@ def build(case: str, edge: float, device, gamma=4.0, frequency=40.0, use_graph=T
 VARIANTS = {
     "graph": "CUDA graph replay, the config defaults (particles in the order they were made, history float32)",
     "nograph": "kernel launches one by one",
+    "graph16": "CUDA graph replay, 16 steps to a graph launch (Simulation.steps_per_graph)",
     "stats": "graph with collision/energy statistics on",
     "sorted": "graph, particles sorted in memory every 1000 steps and at the start (neighbors.sort_interval)",
     "unsorted": "graph, particles never reordered (sort_interval 0, the default: the mixed cases stay scrambled)",
@@ -263,6 +264,8 @@ def measure(case, edge, device, warmup, steps, variant="graph", settle=2.0e-3, c
     sim = build(case, edge, device, use_graph=variant != "nograph", statistics=variant == "stats",
                 sort_interval={"sorted": 1000, "unsorted": 0}.get(variant),
                 precision={"fp32": "float32", "fp64": "float64"}.get(variant))
+    if variant == "graph16":
+        sim.steps_per_graph = 16
     built = time.perf_counter() - t0
     if settle > 0:
         sim.settle(settle, damping_rate=3000.0)

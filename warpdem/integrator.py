@@ -4,8 +4,9 @@ One step (docs/model.md): half kick with the forces of t and drift (``kick_drift
 clock to t + dt, the neighbour-list check with its conditional rebuild, every force at t + dt
 with the mid-step velocities (``kernels.forces.compute``), the second half kick with the
 blow-up checks (``kick``). On CUDA the step of each mode (vibrating, settling with a given drag)
-is captured once in a graph and replayed; elsewhere, or if a capture fails, it is launched kernel
-by kernel. The Integrator holds no physics state of its own: it launches on the model, state,
+is captured once in a graph and replayed (``steps_per_graph`` steps to a graph, and one-step
+graphs for what is left of a chunk); elsewhere, or if a capture fails, it is launched kernel by
+kernel. The Integrator holds no physics state of its own: it launches on the model, state,
 contacts and neighbour list it was given.
 
 A neighbour-list rebuild that does not fit its tables halts the step on the device (every later
@@ -34,11 +35,13 @@ class Integrator:
     neighbors: warpdem.neighbors.NeighborList; walls, box: kernel records; pair_params,
     wall_params: kernels.contact_laws.InteractionParams; gravity: wp.vec3d [m/s^2]; clock: the
     device step counter; errors: kernels.errors.ErrorFlags; dt [s]; speed_limit [m/s];
-    penetration_limit [radii]; use_graph: capture steps in CUDA graphs (CUDA devices only).
+    penetration_limit [radii]; use_graph: capture steps in CUDA graphs (CUDA devices only);
+    steps_per_graph: steps captured in one graph (fewer launches; a chunk's remainder replays a
+    one-step graph).
     """
 
     def __init__(self, *, model, state, contacts, neighbors, walls, box, pair_params, wall_params, gravity, clock,
-                 errors, dt, speed_limit, penetration_limit, device, use_graph=True):
+                 errors, dt, speed_limit, penetration_limit, device, use_graph=True, steps_per_graph=1):
         self.model, self.state, self.contacts, self.neighbors = model, state, contacts, neighbors
         self.walls, self.box, self.pair_params, self.wall_params = walls, box, pair_params, wall_params
         self.gravity, self.clock, self.errors = gravity, clock, errors
@@ -47,6 +50,19 @@ class Integrator:
         self.n = state.position.shape[0]
         self.uses_graph = bool(use_graph) and device.is_cuda
         self._graphs = {}
+        self.steps_per_graph = steps_per_graph
+
+    @property
+    def steps_per_graph(self) -> int:
+        """Steps captured in one CUDA graph (setting it drops the captured graphs)."""
+        return self._steps_per_graph
+
+    @steps_per_graph.setter
+    def steps_per_graph(self, value):
+        if isinstance(value, bool) or int(value) != value or value < 1:
+            raise ValueError(f"steps_per_graph must be a whole number >= 1, got {value!r}")
+        self._steps_per_graph = int(value)
+        self.drop_graphs()
 
     def drop_graphs(self):
         """Forget the captured steps (after a part they launch on was reallocated); the next advance recaptures."""
@@ -95,20 +111,33 @@ class Integrator:
         while done < steps:
             k = min(chunk, steps - done)
             start = int(self.clock.numpy()[0])
-            graph, ran = self._graph_for(mode, drive, damping_rate, stats) if self.uses_graph else (None, 0)
-            for _ in range(k - ran):
-                if graph is not None:
-                    wp.capture_launch(graph)
-                else:
+            if self.uses_graph:
+                self._replay(k, mode, drive, damping_rate, stats)
+            else:
+                for _ in range(k):
                     self.launch_step(drive=drive, damping_rate=damping_rate, stats=stats)
             if self.neighbors.overflow() is not None:
-                # the halted step advanced the clock, then stopped at its rebuild: finish it
+                # the halted step advanced the clock, then stopped at its rebuild (every later
+                # launch of the chunk returned at once): finish it
                 k = int(self.clock.numpy()[0]) - start
                 self._grow_while_halted()
                 self._forces(drive=drive, history_dt=self.dt, damping_rate=damping_rate, stats=stats)
                 self._kick()
             done += k
             after_chunk(k)
+
+    def _replay(self, k, mode, drive, damping_rate, stats):
+        """Run ``k`` steps as graph launches: ``steps_per_graph`` at a time, then one at a time."""
+        for size, launches in graph_launches(k, self.steps_per_graph):
+            graph, ran = (None, 0)
+            if self.uses_graph:
+                graph, ran = self._graph_for((mode, size), size, drive, damping_rate, stats)
+            if graph is None:  # a capture failed: plain launches from now on
+                for _ in range(size * launches):
+                    self.launch_step(drive=drive, damping_rate=damping_rate, stats=stats)
+                continue
+            for _ in range(launches - ran // size):
+                wp.capture_launch(graph)
 
     def _grow_while_halted(self):
         """Grow the pair rows that overflowed and rebuild the list until it fits."""
@@ -121,20 +150,30 @@ class Integrator:
                          table, old, new, need)
             self.neighbors.rebuild(self.state.position)
 
-    def _graph_for(self, mode, drive, damping_rate, stats):
-        """(captured step for this mode or None if capture fails here, steps it already ran: 0 or 1)."""
-        graph = self._graphs.get(mode)
+    def _graph_for(self, key, size, drive, damping_rate, stats):
+        """(captured graph of ``size`` steps for this key, or None if capture fails here; steps it already
+        ran: 0 or ``size``)."""
+        graph = self._graphs.get(key)
         if graph is not None:
             return graph, 0
         try:
             # modules are loaded before capturing (Warp's default), none compiles inside the capture
             with wp.ScopedCapture(device=self.device) as capture:
-                self.launch_step(drive=drive, damping_rate=damping_rate, stats=stats)
+                for _ in range(size):
+                    self.launch_step(drive=drive, damping_rate=damping_rate, stats=stats)
             wp.capture_launch(capture.graph)  # instantiate (and run) once: this is where it can fail
         except Exception as exc:  # noqa: BLE001 - any capture failure falls back to plain launches
             log.warning("CUDA graph capture failed (%s); falling back to kernel-by-kernel launches", exc)
             self.uses_graph = False
             # the failed launch ran nothing; the capture itself launched nothing either
             return None, 0
-        self._graphs[mode] = capture.graph
-        return capture.graph, 1  # instantiating it ran one step
+        self._graphs[key] = capture.graph
+        return capture.graph, size  # instantiating it ran its steps
+
+
+def graph_launches(steps: int, steps_per_graph: int) -> list[tuple[int, int]]:
+    """How ``steps`` steps split into graph launches: [(steps in the graph, launches), ...], the
+    ``steps_per_graph`` graph first, then one-step graphs for the remainder (empty entries left out)."""
+    whole, rest = divmod(int(steps), int(steps_per_graph))
+    plan = [(int(steps_per_graph), whole), (1, rest)] if steps_per_graph > 1 else [(1, int(steps))]
+    return [(size, n) for size, n in plan if n > 0]

@@ -407,6 +407,16 @@ class Simulation:
         self._step = int(step)
 
     @property
+    def steps_per_graph(self) -> int:
+        """Steps captured in one CUDA graph launch (default 1; more means fewer launches). Set it to
+        change; the graphs are recaptured. No effect without graphs (the CPU)."""
+        return self.integrator.steps_per_graph
+
+    @steps_per_graph.setter
+    def steps_per_graph(self, value):
+        self.integrator.steps_per_graph = value
+
+    @property
     def uses_graph(self) -> bool:
         """Whether steps replay a captured CUDA graph (False on the CPU or after a capture failure)."""
         return self.integrator.uses_graph
