@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from warpdem.analysis.run import from_cycle_on, summarize_run
+from warpdem.analysis.run import from_cycle_on, run_argument, run_name, summarize_run
 from warpdem.config import load_config
 from warpdem.sweep.results import (MARKERS, aggregate, as_float, plot_pattern_map, plot_wavelength, point_columns,
                                    point_row, write_csv)
@@ -42,7 +42,7 @@ def scan_row(run_dir: Path, from_cycle: float) -> tuple[dict, list[dict]]:
     """One run's table row (with its ``from_cycle``), its analysis summary taken from ``from_cycle``
     on, and its landings' rows."""
     landings, _, summary = summarize_run(run_dir, from_cycle=from_cycle)
-    task = {"name": _name(run_dir), "params": {}}
+    task = {"name": run_name(run_dir), "params": {}}
     record = run_dir / "point.json"  # a sweep point: its layer depth (a chain point's config has a particle file)
     if record.is_file():
         task["layer_depth"] = (json.loads(record.read_text(encoding="utf-8")).get("row") or {}).get("layer_depth")
@@ -62,14 +62,6 @@ def scan_row(run_dir: Path, from_cycle: float) -> tuple[dict, list[dict]]:
     return row, landings
 
 
-def _name(run_dir: Path) -> str:
-    """PARENT/RUN, or PARENT_OF_points/RUN for a sweep point (points/<point>)."""
-    parent = run_dir.resolve().parent
-    if parent.name == "points":
-        parent = parent.parent
-    return f"{parent.name}/{run_dir.name}"
-
-
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("runs", nargs="+", help="run folders; RUN_DIR@C analyses that run from cycle C on")
@@ -80,8 +72,7 @@ def main(argv=None) -> int:
     p.add_argument("--map", type=Path, help="the pattern map (needs matplotlib)")
     p.add_argument("--cycles", type=Path, help="label and landing-to-landing correlation against cycle, per run")
     args = p.parse_args(argv)
-    runs = [(Path(r.rsplit("@", 1)[0]), float(r.rsplit("@", 1)[1])) if "@" in r else (Path(r), args.from_cycle)
-            for r in args.runs]
+    runs = [run_argument(r, args.from_cycle) for r in args.runs]
     measured = sorted((scan_row(run, cycle) for run, cycle in runs),
                       key=lambda m: (round(m[0]["gamma"], 6), m[0]["frequency"], m[0]["name"]))
     rows = [row for row, _ in measured]

@@ -201,6 +201,23 @@ def from_cycle_on(cycle, from_cycle) -> np.ndarray:
     return np.asarray(cycle, dtype=float) >= from_cycle - CYCLE_TOLERANCE
 
 
+def run_argument(text: str, from_cycle: float) -> tuple[Path, float]:
+    """A command line's ``RUN_DIR`` or ``RUN_DIR@C`` as (folder, from-cycle): C, else ``from_cycle``."""
+    if "@" in text:
+        folder, cycle = text.rsplit("@", 1)
+        return Path(folder), check_from_cycle(float(cycle))
+    return Path(text), check_from_cycle(from_cycle)
+
+
+def run_name(run_dir) -> str:
+    """PARENT/RUN for a run folder, SWEEP/POINT for a sweep's point (SWEEP/points/POINT)."""
+    run_dir = Path(run_dir)
+    parent = run_dir.resolve().parent
+    if parent.name == "points":
+        parent = parent.parent
+    return f"{parent.name}/{run_dir.name}"
+
+
 def summarize_run(run_dir, *, resolution=None, frames="landing", from_cycle=0.0):
     """:func:`analyze_frames` of a run folder's frames, in memory (nothing is written):
     (rows, segregation profiles, summary)."""

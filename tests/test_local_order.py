@@ -1,0 +1,165 @@
+"""Local order (warpdem.analysis.local_order): the structure-tensor coherence finds ridges (stripes,
+labyrinths), the triad skewness hexagons, each against random fields of the same spectrum; the
+calibration of docs/analysis.md "Local order"."""
+
+import numpy as np
+import pytest
+
+from warpdem.analysis.heightfield import HeightField
+from warpdem.analysis.local_order import (alternating_mean, field_order, local_order, surrogates, triad_skewness,
+                                          verdict)
+from warpdem.analysis.run import run_argument, run_name
+from warpdem.analysis.spectrum import radial_spectrum
+
+N, WAVELENGTH = 80, 16.0  # cells, cells: 5 wavelengths across, as the CPU pattern runs (5.8)
+
+
+def _field(z, periodic=True):
+    return HeightField.from_array(z, (z.shape[1] * 1.0, z.shape[0] * 1.0), periodic)
+
+
+def _wavenumbers(n):
+    k = np.fft.fftfreq(n, 1.0)
+    return np.meshgrid(k, k)
+
+
+def swift_hohenberg(r, g, time, seed, n=N, wavelength=WAVELENGTH, dt=0.1):
+    """u of du/dt = r u - (1 + del^2 / k0^2)^2 u + g u^2 - u^3 from small noise (semi-implicit, periodic):
+    labyrinths of stripes for g = 0, hexagons for g = 1 at small r. Normalised to unit rms."""
+    rng = np.random.default_rng(seed)
+    kx, ky = _wavenumbers(n)
+    linear = r - (1 - (np.hypot(kx, ky) * wavelength) ** 2) ** 2
+    u = 0.1 * rng.standard_normal((n, n))
+    for _ in range(int(round(time / dt))):
+        u = np.fft.ifft2((np.fft.fft2(u) + dt * np.fft.fft2(g * u**2 - u**3)) / (1 - dt * linear)).real
+    return u / u.std()
+
+
+def random_ring(seed, n=128, wavelength=WAVELENGTH, width=0.1):
+    """Gaussian noise filtered to a ring |k| = 1 / wavelength of relative width ``width``: random phases."""
+    kx, ky = _wavenumbers(n)
+    ring = np.exp(-0.5 * ((np.hypot(kx, ky) * wavelength - 1) / width) ** 2)
+    z = np.fft.ifft2(ring * np.fft.fft2(np.random.default_rng(seed).standard_normal((n, n)))).real
+    return z / z.std()
+
+
+def _measure(z, periodic=True, seed=0):
+    return field_order(_field(z, periodic), draws=8, seed=seed)
+
+
+def _near_hexagons(n=N):
+    """Three waves of wave vectors (6, 0), (-3, 5), (-3, -5) cycles per box: a resonant triad (they
+    sum to zero), 120 +- 2 degrees apart, lengths 6 and 5.83: hexagons that fit the periodic box."""
+    x, y = np.meshgrid(np.arange(n) + 0.5, np.arange(n) + 0.5)
+    return sum(np.cos(2 * np.pi * (a * x + b * y) / n) for a, b in ((6, 0), (-3, 5), (-3, -5)))
+
+
+def test_straight_stripes_are_coherent_along_their_wave_vector():
+    x, y = np.meshgrid(np.arange(N) + 0.5, np.arange(N) + 0.5)
+    noise = 0.3 * np.random.default_rng(0).standard_normal((N, N))
+    z = np.cos(2 * np.pi * (4 * x + 4 * y) / N) + noise  # wave vector at 45 degrees, wavelength N / 5.66
+    order = local_order(_field(z), N / np.hypot(4, 4))
+    assert order.median > 0.95
+    assert np.degrees(np.median(order.orientation)) == pytest.approx(45.0, abs=2.0)
+    assert order.band_fraction > 0.8  # the noise is broadband: most of it is filtered out
+
+
+def test_squares_are_incoherent_and_without_triads():
+    x, y = np.meshgrid(np.arange(N) + 0.5, np.arange(N) + 0.5)
+    squares = np.cos(2 * np.pi * 5 * x / N) + np.cos(2 * np.pi * 5 * y / N)
+    assert local_order(_field(squares), N / 5).median < 0.05
+    assert abs(triad_skewness(_field(squares), N / 5)) < 0.01
+    assert _measure(squares).verdict == "as its spectrum"  # squares are the spectrum's Q4 to find
+
+
+def test_hexagons_are_skewed_by_their_triads():
+    """Hexagons of peaks skew the band-passed surface positive, of cells negative (an f/2 hexagon
+    pattern alternates between the two); stripes have no triads."""
+    hexagons = _near_hexagons()
+    assert triad_skewness(_field(hexagons), N / 6) == pytest.approx(0.8, abs=0.05)
+    assert triad_skewness(_field(-hexagons), N / 6) == pytest.approx(-triad_skewness(_field(hexagons), N / 6))
+    for seed in (1, 2, 3):
+        sh = swift_hohenberg(0.1, 1.0, 300.0, seed) + 2.0 * np.random.default_rng(seed).standard_normal((N, N))
+        order = _measure(sh, seed=seed)
+        assert order.skewness > 0.6, order
+        assert order.verdict == "hexagonal"
+    stripes = swift_hohenberg(0.3, 0.0, 100.0, 1)
+    assert abs(triad_skewness(_field(stripes), WAVELENGTH)) < 0.02
+
+
+@pytest.mark.parametrize("noise", [0.0, 2.0])
+def test_labyrinths_read_as_ridges_even_in_grain_noise(noise):
+    """Swift-Hohenberg labyrinths (t = 100) in a 5-wavelength box, with white noise of ``noise`` times
+    their rms: coherence above 0.45, where random fields of a ring spectrum 0.2 k0 wide stay below
+    0.36 in 99 of 100."""
+    rng = np.random.default_rng(7)
+    for seed in (1, 2):
+        order = _measure(swift_hohenberg(0.3, 0.0, 100.0, seed) + noise * rng.standard_normal((N, N)))
+        assert order.coherence > 0.45, order
+        assert order.verdict == "ridges"
+
+
+def test_a_random_field_reads_as_its_spectrum():
+    """Random phases on a ring: coherence and triad skewness are those of the field's own
+    phase-randomised copies."""
+    measured = [_measure(random_ring(seed, n=N, width=0.2), seed=seed) for seed in range(6)]
+    for order in measured:
+        assert order.verdict == "as its spectrum", order
+        assert order.coherence < 0.36 and abs(order.skewness_z) < 3.0  # 99th percentiles of 100 such fields
+    assert np.mean([m.ratio for m in measured]) == pytest.approx(1.0, abs=0.15)
+    assert np.mean([abs(m.skewness_z) for m in measured]) < 1.5  # |N(0, 1)| has mean 0.8
+
+
+def test_walled_stripes_are_coherent_in_the_interior():
+    x, y = np.meshgrid(np.arange(N) + 0.5, np.arange(N) + 0.5)
+    z = np.cos(2 * np.pi * x / 13.0) + 0.002 * (x - N / 2) ** 2 / N  # not periodic in the box; a heap
+    order = local_order(_field(z, periodic=False), 13.0)
+    assert order.median > 0.9
+    with pytest.raises(ValueError, match="too small"):
+        local_order(_field(z[:30, :30], periodic=False), 13.0, window=1.5)
+
+
+def test_alternating_mean_recovers_an_f2_pattern_from_rough_landings():
+    """Landings alternate +p, -p (f/2) under fresh grain-scale roughness: the alternating mean of four
+    halves the roughness and keeps the pattern, and the first landing's triad sign."""
+    rng = np.random.default_rng(3)
+    hexagons = [_field((-1) ** i * _near_hexagons() + 1.0 * rng.standard_normal((N, N))) for i in range(2)]
+    assert triad_skewness(alternating_mean(hexagons), N / 6) > 0.6
+    assert triad_skewness(hexagons[1], N / 6) < -0.3
+    pattern = swift_hohenberg(0.3, 0.0, 100.0, 1)
+    landings = [_field((-1) ** i * pattern + 3.0 * rng.standard_normal((N, N)) + 5.0) for i in range(4)]
+    mean = alternating_mean(landings)
+    rough = np.std(mean.z - pattern)
+    assert rough == pytest.approx(1.5, rel=0.05)
+    one = local_order(landings[0], WAVELENGTH)
+    four = local_order(mean, WAVELENGTH)
+    assert four.band_fraction > 2 * one.band_fraction
+    assert four.median > one.median
+    with pytest.raises(ValueError, match="one grid"):
+        alternating_mean([landings[0], _field(pattern[:40, :40])])
+    with pytest.raises(ValueError, match="at least one"):
+        alternating_mean([])
+
+
+def test_bad_arguments_say_what_is_wrong():
+    field = _field(random_ring(0, n=64))
+    with pytest.raises(ValueError, match="under 4 grid cells"):
+        local_order(field, 3.0)
+    with pytest.raises(ValueError, match="positive length"):
+        local_order(field, float("nan"))
+    with pytest.raises(ValueError, match="positive"):
+        local_order(field, 16.0, window=0.0)
+    with pytest.raises(ValueError, match="draws"):
+        surrogates(field, 16.0, draws=1)
+    assert verdict(float("nan"), 1.0, 0.0, 0.0) == "none"
+
+
+def test_run_arguments_and_names(tmp_path):
+    assert run_argument("a/b@12.5", 10.0) == (tmp_path.__class__("a/b"), 12.5)
+    assert run_argument("a/b", 10.0)[1] == 10.0
+    with pytest.raises(ValueError):
+        run_argument("a/b@-1", 10.0)
+    (tmp_path / "sweep" / "points" / "p1").mkdir(parents=True)
+    assert run_name(tmp_path / "sweep" / "points" / "p1") == "sweep/p1"
+    (tmp_path / "studies" / "r1").mkdir(parents=True)
+    assert run_name(tmp_path / "studies" / "r1") == "studies/r1"
