@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from warpdem.analysis.heightfield import HeightField
-from warpdem.analysis.local_order import (alternating_mean, field_order, local_order, surrogates, triad_skewness,
-                                          verdict)
+from warpdem.analysis.local_order import (alternating_mean, field_order, local_order, surrogates, triad_angles,
+                                          triad_skewness, verdict)
 from warpdem.analysis.run import run_argument, run_name
 from warpdem.analysis.spectrum import radial_spectrum
 
@@ -85,6 +85,20 @@ def test_hexagons_are_skewed_by_their_triads():
         assert order.verdict == "hexagonal"
     stripes = swift_hohenberg(0.3, 0.0, 100.0, 1)
     assert abs(triad_skewness(_field(stripes), WAVELENGTH)) < 0.02
+
+
+def test_triads_of_hexagons_sit_at_120_degrees():
+    """The triad skewness resolved by the angle between k1 and k2: hexagons put all of it in the bins
+    of 110-130 degrees; a random field's triads cancel; straight stripes have none."""
+    edges, share = triad_angles(_field(_near_hexagons()), N / 6)
+    centre = 0.5 * (edges[1:] + edges[:-1])
+    assert share.sum() == pytest.approx(1.0, abs=1e-9)
+    assert share[(centre > 110) & (centre < 130)].sum() == pytest.approx(1.0, abs=1e-9)
+    _, noise = triad_angles(_field(random_ring(1, n=N, width=0.2)), WAVELENGTH)
+    assert abs(noise.sum()) < 0.2
+    x, _ = np.meshgrid(np.arange(N) + 0.5, np.arange(N) + 0.5)
+    _, stripes = triad_angles(_field(np.cos(2 * np.pi * 5 * x / N)), N / 5)
+    assert not stripes.any()
 
 
 @pytest.mark.parametrize("noise", [0.0, 2.0])

@@ -172,17 +172,51 @@ def verdict(coherence: float, ratio: float, skewness: float, skewness_z: float) 
     return "as its spectrum"
 
 
+def band_passed(field: HeightField, wavelength: float, *, band: float = BAND) -> np.ndarray:
+    """The (detrended) field band-passed around 1 / ``wavelength`` [m], (ny, nx) [m]: the pattern
+    without the grain-scale roughness."""
+    _check(wavelength, 1.0, band, field)
+    z = detrended(field, 0 if all(field.periodic) else 2)
+    F, _, _, _ = _band_pass(z, field.spacing, 1.0 / wavelength, band)
+    return np.fft.ifft2(F).real
+
+
 def triad_skewness(field: HeightField, wavelength: float, *, band: float = BAND) -> float:
     """Skewness of the field band-passed around 1 / ``wavelength`` [m]: the sum over the band's
     triads (k1 + k2 + k3 = 0, near 120 degrees apart) of their phase locking. Hexagons of peaks
     about +0.75, of cells about -0.75; stripes, squares 0; random phases about 0 +- 0.1."""
-    _check(wavelength, 1.0, band, field)
-    z = detrended(field, 0 if all(field.periodic) else 2)
-    F, _, _, _ = _band_pass(z, field.spacing, 1.0 / wavelength, band)
-    b = np.fft.ifft2(F).real
+    b = band_passed(field, wavelength, band=band)
     b = b - b.mean()
     sd = float(np.sqrt(np.mean(b**2)))
     return float(np.mean(b**3) / sd**3) if sd > 0 else 0.0
+
+
+def triad_angles(field: HeightField, wavelength: float, *, band: float = BAND, bins: int = 18):
+    """Where the triad skewness comes from: (bin edges [degrees], share of it per bin) over the angle
+    between k1 and k2 of the triads k1 + k2 + k3 = 0 whose three wave vectors lie in the band
+    (|k| within ``band`` k0 of k0 = 1 / ``wavelength``). Each triad adds Re(F1 F2 F3); the shares
+    are normalised by the sum of their sizes, so they sum to the skewness's sign-weighted share:
+    hexagons put all of it at 120 degrees. The band allows about 85-140 degrees."""
+    _check(wavelength, 1.0, band, field)
+    z = detrended(field, 0 if all(field.periodic) else 2)
+    ny, nx = z.shape
+    F = np.fft.fft2(z - z.mean())
+    a, b = np.meshgrid(np.rint(np.fft.fftfreq(nx) * nx).astype(int), np.rint(np.fft.fftfreq(ny) * ny).astype(int))
+    k = np.hypot(a / field.lengths[0], b / field.lengths[1])
+    inside = np.abs(k - 1.0 / wavelength) < band / wavelength
+    index = np.full(z.shape, -1)
+    index[inside] = np.arange(int(inside.sum()))
+    a, b, amplitude = a[inside], b[inside], F[inside]
+    third = index[(-(b[:, None] + b[None, :])) % ny, (-(a[:, None] + a[None, :])) % nx]  # k3 = -(k1 + k2)
+    i, j = np.nonzero(third >= 0)
+    value = np.real(amplitude[i] * amplitude[j] * amplitude[third[i, j]])
+    kx, ky = a / field.lengths[0], b / field.lengths[1]
+    cos = (kx[i] * kx[j] + ky[i] * ky[j]) / (np.hypot(kx[i], ky[i]) * np.hypot(kx[j], ky[j]))
+    angle = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    edges = np.linspace(0.0, 180.0, bins + 1)
+    share, _ = np.histogram(angle, bins=edges, weights=value)
+    total = float(np.abs(value).sum())
+    return edges, share / total if total > 0 else share
 
 
 @dataclass(frozen=True)
