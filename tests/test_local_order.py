@@ -2,6 +2,9 @@
 labyrinths), the triad skewness hexagons, each against random fields of the same spectrum; the
 calibration of docs/analysis.md "Local order"."""
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -11,36 +14,12 @@ from warpdem.analysis.local_order import (alternating_mean, field_order, local_o
 from warpdem.analysis.run import run_argument, run_name
 from warpdem.analysis.spectrum import radial_spectrum
 
-N, WAVELENGTH = 80, 16.0  # cells, cells: 5 wavelengths across, as the CPU pattern runs (5.8)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+from local_order_calibration import N, WAVELENGTH, random_ring, swift_hohenberg  # noqa: E402
 
 
 def _field(z, periodic=True):
     return HeightField.from_array(z, (z.shape[1] * 1.0, z.shape[0] * 1.0), periodic)
-
-
-def _wavenumbers(n):
-    k = np.fft.fftfreq(n, 1.0)
-    return np.meshgrid(k, k)
-
-
-def swift_hohenberg(r, g, time, seed, n=N, wavelength=WAVELENGTH, dt=0.1):
-    """u of du/dt = r u - (1 + del^2 / k0^2)^2 u + g u^2 - u^3 from small noise (semi-implicit, periodic):
-    labyrinths of stripes for g = 0, hexagons for g = 1 at small r. Normalised to unit rms."""
-    rng = np.random.default_rng(seed)
-    kx, ky = _wavenumbers(n)
-    linear = r - (1 - (np.hypot(kx, ky) * wavelength) ** 2) ** 2
-    u = 0.1 * rng.standard_normal((n, n))
-    for _ in range(int(round(time / dt))):
-        u = np.fft.ifft2((np.fft.fft2(u) + dt * np.fft.fft2(g * u**2 - u**3)) / (1 - dt * linear)).real
-    return u / u.std()
-
-
-def random_ring(seed, n=128, wavelength=WAVELENGTH, width=0.1):
-    """Gaussian noise filtered to a ring |k| = 1 / wavelength of relative width ``width``: random phases."""
-    kx, ky = _wavenumbers(n)
-    ring = np.exp(-0.5 * ((np.hypot(kx, ky) * wavelength - 1) / width) ** 2)
-    z = np.fft.ifft2(ring * np.fft.fft2(np.random.default_rng(seed).standard_normal((n, n)))).real
-    return z / z.std()
 
 
 def _measure(z, periodic=True, seed=0):
@@ -78,11 +57,13 @@ def test_hexagons_are_skewed_by_their_triads():
     hexagons = _near_hexagons()
     assert triad_skewness(_field(hexagons), N / 6) == pytest.approx(0.8, abs=0.05)
     assert triad_skewness(_field(-hexagons), N / 6) == pytest.approx(-triad_skewness(_field(hexagons), N / 6))
-    for seed in (1, 2, 3):
-        sh = swift_hohenberg(0.1, 1.0, 300.0, seed) + 2.0 * np.random.default_rng(seed).standard_normal((N, N))
-        order = _measure(sh, seed=seed)
-        assert order.skewness > 0.6, order
-        assert order.verdict == "hexagonal"
+    for noise, least in ((2.0, 0.6), (4.0, 0.5)):  # 20% and 7% of the variance in the band
+        rng = np.random.default_rng(7)
+        for seed in (1, 2, 3):
+            sh = swift_hohenberg(0.1, 1.0, 300.0, seed) + noise * rng.standard_normal((N, N))
+            order = _measure(sh, seed=seed)
+            assert order.skewness > least, order
+            assert order.verdict == "hexagonal"
     stripes = swift_hohenberg(0.3, 0.0, 100.0, 1)
     assert abs(triad_skewness(_field(stripes), WAVELENGTH)) < 0.02
 
@@ -101,14 +82,14 @@ def test_triads_of_hexagons_sit_at_120_degrees():
     assert not stripes.any()
 
 
-@pytest.mark.parametrize("noise", [0.0, 2.0])
-def test_labyrinths_read_as_ridges_even_in_grain_noise(noise):
-    """Swift-Hohenberg labyrinths (t = 100) in a 5-wavelength box, with white noise of ``noise`` times
-    their rms: coherence above 0.45, where random fields of a ring spectrum 0.2 k0 wide stay below
-    0.36 in 99 of 100."""
+@pytest.mark.parametrize("time, noise", [(100.0, 0.0), (100.0, 2.0), (100.0, 4.0), (30.0, 0.0), (30.0, 2.0)])
+def test_labyrinths_read_as_ridges_even_in_grain_noise(time, noise):
+    """Swift-Hohenberg stripes in a 5-wavelength box, nearly straight domains at t = 100 and a young
+    labyrinth at t = 30, with white noise of ``noise`` times their rms: coherence above 0.45, where
+    random fields of a ring spectrum 0.2 k0 wide stay below 0.36 in 99 of 100."""
     rng = np.random.default_rng(7)
     for seed in (1, 2):
-        order = _measure(swift_hohenberg(0.3, 0.0, 100.0, seed) + noise * rng.standard_normal((N, N)))
+        order = _measure(swift_hohenberg(0.3, 0.0, time, seed) + noise * rng.standard_normal((N, N)))
         assert order.coherence > 0.45, order
         assert order.verdict == "ridges"
 
