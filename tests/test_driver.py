@@ -281,3 +281,21 @@ def test_statistics_series_continue_across_resume(tmp_path):
         assert st["dissipated_power/value"].attrs["unit"] == "W"
     assert len(steps) == 16 * 1.5 and np.all(np.diff(steps) > 0)  # no sample lost or repeated
     assert work[-1] > 0 and abs(residual[-1]) < 0.005 * work[-1]
+
+
+def test_local_order_tool_reads_a_run_folder(finished_run, tmp_path):
+    """tools/local_order.py on a finished run: one row, its landings measured, every number in range."""
+    import csv
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+    from local_order import main as local_order_main
+
+    out = tmp_path / "order.csv"
+    assert local_order_main([f"{finished_run}@0", "--draws", "3", "--csv", str(out), "--png", str(tmp_path / "o.png"),
+                             "--cycles", str(tmp_path / "c.png")]) == 0
+    (row,) = list(csv.DictReader(out.open()))
+    landings = int(np.count_nonzero(h5py.File(finished_run / "trajectory.h5md")["observables/frame_kind/value"][()] == 1))
+    assert int(row["fields"]) == landings > 0
+    assert 0.0 <= float(row["coherence"]) <= 1.0 and 0.0 < float(row["band_fraction"]) <= 1.0
+    assert row["verdict"] in ("ridges", "hexagonal", "as its spectrum")
+    assert (tmp_path / "o.png").stat().st_size > 0 and (tmp_path / "c.png").stat().st_size > 0
