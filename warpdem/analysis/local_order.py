@@ -1,4 +1,4 @@
-"""Local order of a pattern: how ridge-like its surface is within about one wavelength.
+"""Local order of a pattern: ridges (stripes, labyrinths) and hexagon triads within a few wavelengths.
 
 The symmetry label (:mod:`warpdem.analysis.symmetry`) reads the angular distribution of the
 whole field's spectrum, so a labyrinth of stripe domains and a field of cells both read as
@@ -33,17 +33,18 @@ from .spectrum import detrended
 WINDOW_WAVELENGTHS = 1.0
 #: Relative width (standard deviation / k0) of the Gaussian band-pass around the wavenumber.
 BAND = 0.35
-#: Verdict thresholds (calibration in docs/analysis.md "Local order", tests/test_local_order.py).
-#: Ridges from this median coherence (Swift-Hohenberg labyrinths in a box of 5 wavelengths, with up
-#: to 2x their rms in white noise: 0.48-0.92; random fields of a ring spectrum 0.2 k0 wide there:
-#: 99th percentile 0.36, of one 0.1 k0 wide 0.45: a narrow spectrum in a small box holds few modes,
-#: and few modes look like ridges whatever their phases) ...
+#: Verdict thresholds; the numbers are from ``tools/local_order_calibration.py`` (boxes of 5
+#: wavelengths, 80 x 80 cells; docs/analysis.md "Local order"). Ridges from this median coherence:
+#: Swift-Hohenberg stripes and labyrinths 0.52-1.0 with up to 4x their rms in white noise; random
+#: fields of a ring spectrum 0.2 k0 wide: 99th percentile 0.36, 0.1 k0 wide 0.45 (a narrow spectrum
+#: in a small box holds few modes, and few modes look like ridges whatever their phases) ...
 RIDGES_COHERENCE = 0.45
-#: ... or this coherence / surrogate ratio (labyrinths in a box of 12 wavelengths: 1.8-1.9; random
-#: fields 0.73-1.28).
+#: ... or this coherence / surrogate ratio (in a box of 12 wavelengths labyrinths 2.1-2.4, random
+#: fields 0.94-1.08).
 RIDGES_RATIO = 1.3
-#: Hexagonal from this triad skewness (hexagons 0.73-0.82, with 2x their rms in noise 0.72-0.76;
-#: random fields in a 5-wavelength box: 99th percentile 0.24-0.33, largest of 400 0.39) ...
+#: Hexagonal from this triad skewness (hexagons 0.77-0.81; with 2x and 4x their rms in noise
+#: 0.71-0.76 and 0.58-0.65; random fields: 99th percentile of the size 0.24-0.33, largest of 400
+#: 0.39) ...
 HEXAGONAL_SKEWNESS = 0.5
 #: ... or from this many standard deviations of the surrogates' skewness (a random field's is a
 #: standard normal variable: above 3 in 0.3% of frames). For a spectrum of few modes the surrogates
