@@ -3,6 +3,7 @@ frozen dataclasses whose fields carry SI units. See docs/analysis.md for the def
 
 from .amplitude import VerticalAmplitude, vertical_amplitude
 from .heightfield import HeightField, height_field, height_field_from_image
+from .local_order import FieldOrder, LocalOrder, alternating_mean, field_order, local_order, triad_skewness
 from .network import NetworkMetrics, find_nodes, network_metrics
 from .overlaps import OverlapStats, contact_overlaps
 from .pattern import PatternResult, analyze_field
@@ -16,5 +17,5 @@ __all__ = [
     "SymmetryResult", "symmetry", "TemporalResponse", "temporal_response", "SegregationProfile",
     "segregation_profile", "lacey_index", "VerticalAmplitude", "vertical_amplitude", "NetworkMetrics",
     "find_nodes", "network_metrics", "PatternResult", "analyze_field", "lacey_index_auto", "OverlapStats",
-    "contact_overlaps",
+    "contact_overlaps", "LocalOrder", "local_order", "FieldOrder", "field_order", "triad_skewness", "alternating_mean",
 ]
