@@ -299,3 +299,24 @@ def test_local_order_tool_reads_a_run_folder(finished_run, tmp_path):
     assert 0.0 <= float(row["coherence"]) <= 1.0 and 0.0 < float(row["band_fraction"]) <= 1.0
     assert row["verdict"] in ("ridges", "hexagonal", "as its spectrum")
     assert (tmp_path / "o.png").stat().st_size > 0 and (tmp_path / "c.png").stat().st_size > 0
+
+
+def test_stiffness_check_measures_a_run_folder(finished_run):
+    """tools/stiffness_check.py's measure() on a finished run: its step, counts and overlaps match the
+    run; compared with itself, every criterion that the sampling can resolve passes."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+    from stiffness_check import compare, measure
+
+    m = measure(finished_run, 0.0, 0.05)
+    with h5py.File(finished_run / "trajectory.h5md") as f:
+        kind = f["observables/frame_kind/value"][()]
+        position = f["particles/all/position"]
+        dt = float(position["time"][-1] / position["step"][-1])  # the run's own step [s] (dt: auto)
+    assert m["dt"] == pytest.approx(dt, rel=1e-6)
+    assert m["landings"] == np.count_nonzero(kind == 1) and m["phase_frames"] == np.count_nonzero(kind == 0)
+    assert m["sampling"] == pytest.approx(1.0 / 16, rel=1e-3)  # 16 observables a cycle
+    assert 0 <= m["contacts_per_particle_median"] < 12 and 0 < m["overlap_max"] < 0.05  # a layer mostly in flight
+    verdict = compare(m, m)
+    assert verdict["same pattern"][1] and verdict["wavelength within 5%"] == ("0.000", True)
+    value, passed = verdict["take-off within 0.02 T"]
+    assert not passed and "unresolved" in value  # 1/16 T sampling cannot resolve 0.02 T, even against itself
