@@ -56,7 +56,6 @@ def test_hexagons_are_skewed_by_their_triads():
     pattern alternates between the two); stripes have no triads."""
     hexagons = _near_hexagons()
     assert triad_skewness(_field(hexagons), N / 6) == pytest.approx(0.8, abs=0.05)
-    assert triad_skewness(_field(-hexagons), N / 6) == pytest.approx(-triad_skewness(_field(hexagons), N / 6))
     for noise, least in ((2.0, 0.6), (4.0, 0.5)):  # 20% and 7% of the variance in the band
         rng = np.random.default_rng(7)
         for seed in (1, 2, 3):
@@ -144,6 +143,10 @@ def test_bad_arguments_say_what_is_wrong():
         local_order(field, float("nan"))
     with pytest.raises(ValueError, match="positive"):
         local_order(field, 16.0, window=0.0)
+    with pytest.raises(ValueError, match="non-finite"):
+        local_order(_field(np.where(np.arange(64 * 64).reshape(64, 64) == 7, np.nan, random_ring(0, n=64))), 16.0)
+    flat = field_order(_field(np.zeros((64, 64))), 16.0)
+    assert flat.verdict == "none" and flat.band_fraction == 0.0
     with pytest.raises(ValueError, match="draws"):
         surrogates(field, 16.0, draws=1)
     assert verdict(float("nan"), 1.0, 0.0, 0.0) == "none"

@@ -88,9 +88,10 @@ def measure(run_dir: Path, from_cycle: float, draws: int = 8, stack: int = 1, al
         "coherence_p25": float(np.percentile(col["coherence"], 25)),
         "coherence_p75": float(np.percentile(col["coherence"], 75)),
         "surrogate_coherence": float(np.median(col["surrogate_coherence"])),
-        "ratio": float(np.median(col["ratio"])),
+        "ratio": float(np.nanmedian(col["ratio"])) if np.isfinite(col["ratio"]).any() else math.nan,
         "skewness_abs": float(np.median(np.abs(col["skewness"]))),
-        "skewness_z_abs": float(np.median(np.abs(col["skewness_z"]))),
+        "skewness_z_abs": (float(np.nanmedian(np.abs(col["skewness_z"]))) if np.isfinite(col["skewness_z"]).any()
+                           else math.nan),
         "share_z_over_3": float(np.mean(np.abs(col["skewness_z"]) >= HEXAGONAL_Z)),
         # consecutive fields whose skewness has opposite signs: 1 for f/2 hexagons (peaks, then cells)
         "sign_alternation": float(np.mean(signs[1:] != signs[:-1])) if len(signs) > 1 else math.nan,

@@ -46,8 +46,9 @@ RIDGES_RATIO = 1.3
 #: 0.71-0.76 and 0.58-0.65; random fields: 99th percentile of the size 0.24-0.33, largest of 400
 #: 0.39) ...
 HEXAGONAL_SKEWNESS = 0.5
-#: ... or from this many standard deviations of the surrogates' skewness (a random field's is a
-#: standard normal variable: above 3 in 0.3% of frames). For a spectrum of few modes the surrogates
+#: ... or from this many standard deviations of the surrogates' skewness (for a random field z is
+#: sqrt(1 + 1/draws) times a Student t of draws - 1 degrees of freedom: above 3 in 2.5% of fields
+#: at 8 draws, 0.4% at 64). For a spectrum of few modes the surrogates
 #: spread widely (three waves of random phases skew anywhere in +-0.8), so this test is for broad
 #: spectra, the absolute one for clean patterns.
 HEXAGONAL_Z = 3.0
@@ -122,6 +123,8 @@ def _interior(field: HeightField, shape, wavelength: float, window: float) -> tu
 
 
 def _check(wavelength: float, window: float, band: float, field: HeightField):
+    if not np.all(np.isfinite(field.z)):
+        raise ValueError(f"the height field has {int(np.count_nonzero(~np.isfinite(field.z)))} non-finite values")
     if not np.isfinite(wavelength) or wavelength <= 0:
         raise ValueError(f"wavelength must be a positive length [m], got {wavelength!r}")
     if wavelength < 4 * max(field.spacing):
@@ -146,7 +149,8 @@ def local_order(field: HeightField, wavelength: float, *, window: float = WINDOW
 def alternating_mean(fields) -> HeightField:
     """The f/2 pattern of consecutive landings: the mean of their surfaces (minus their means) with
     alternating signs, h0 - h1 + h2 - ... (each landing inverts the last one's surface, so the
-    pattern adds up, and the grain-scale roughness of uncorrelated or of unchanged grains cancels).
+    pattern adds up; grain-scale roughness that is fresh at each landing averages down as
+    1 / sqrt(n), and that of grains that do not move cancels for even n).
     ``fields``: HeightFields on one grid [m]; the result has the first one's sign and grid."""
     fields = list(fields)
     if not fields:
@@ -162,13 +166,15 @@ def alternating_mean(fields) -> HeightField:
 def verdict(coherence: float, ratio: float, skewness: float, skewness_z: float) -> str:
     """``ridges``, ``hexagonal`` or ``as its spectrum`` from a median ``coherence``, its ``ratio`` to
     the phase-randomised surrogates', the triad ``skewness`` and it in the surrogates' standard
-    deviations (``skewness_z``; signs are ignored); ``none`` if any is not finite. Squares read ``as
-    its spectrum`` (neither ridges nor triads): the spectrum's Q4 is their measure."""
-    if not all(np.isfinite(v) for v in (coherence, ratio, skewness, skewness_z)):
+    deviations (``skewness_z``; signs are ignored); ``none`` if ``coherence`` or ``skewness`` is not
+    finite. A NaN ratio or z (surrogates without coherence or without spread) is left out of the
+    test it belongs to. Squares read ``as its spectrum`` (neither ridges nor triads): the
+    spectrum's Q4 is their measure."""
+    if not (np.isfinite(coherence) and np.isfinite(skewness)):
         return "none"
-    if coherence >= RIDGES_COHERENCE or ratio >= RIDGES_RATIO:
+    if coherence >= RIDGES_COHERENCE or (np.isfinite(ratio) and ratio >= RIDGES_RATIO):
         return "ridges"
-    if abs(skewness) >= HEXAGONAL_SKEWNESS or abs(skewness_z) >= HEXAGONAL_Z:
+    if abs(skewness) >= HEXAGONAL_SKEWNESS or (np.isfinite(skewness_z) and abs(skewness_z) >= HEXAGONAL_Z):
         return "hexagonal"
     return "as its spectrum"
 
@@ -196,8 +202,11 @@ def triad_angles(field: HeightField, wavelength: float, *, band: float = BAND, b
     """Where the triad skewness comes from: (bin edges [degrees], share of it per bin) over the angle
     between k1 and k2 of the triads k1 + k2 + k3 = 0 whose three wave vectors lie in the band
     (|k| within ``band`` k0 of k0 = 1 / ``wavelength``). Each triad adds Re(F1 F2 F3); the shares
-    are normalised by the sum of their sizes, so they sum to the skewness's sign-weighted share:
-    hexagons put all of it at 120 degrees. The band allows about 85-140 degrees."""
+    are normalised by the sum of their sizes (1 in all for hexagons, all of it at 120 degrees; near
+    0 for random phases). The band is a hard cut here (the skewness weighs it with a Gaussian), and
+    it admits angles of about 50-150 degrees. A field without triads has only rounding left, which
+    this normalisation blows up: read the shares only where the skewness is significant. The pairs
+    take memory as the square of the band's modes (boxes of up to about 15 wavelengths)."""
     _check(wavelength, 1.0, band, field)
     z = detrended(field, 0 if all(field.periodic) else 2)
     ny, nx = z.shape
@@ -258,7 +267,10 @@ class FieldOrder:
     """:func:`field_order` of one height field. ``wavelength`` [m]: the spectrum's peak;
     ``coherence``: the median structure-tensor coherence; ``ratio``: it over the surrogates' mean;
     ``skewness``: the triad skewness; ``skewness_z``: it in standard deviations of the surrogates'
-    (about the surrogates' mean); ``band_fraction``: see :class:`LocalOrder`; ``verdict``."""
+    (about the surrogates' mean; NaN if they do not spread). With ``draws`` surrogates z is
+    sqrt(1 + 1/draws) times a Student t of draws - 1 degrees of freedom for a random field: |z| >= 3
+    in 2.5% of fields at 8 draws, 0.4% at 64. ``band_fraction``: see :class:`LocalOrder`;
+    ``verdict`` (``none`` for a field with nothing in the band)."""
 
     wavelength: float
     coherence: float
@@ -281,8 +293,11 @@ def field_order(field: HeightField, wavelength: float | None = None, *, draws: i
     skew = triad_skewness(field, wavelength)
     null = surrogates(field, wavelength, draws=draws, seed=seed)
     spread = float(np.std(null.skewness, ddof=1))
-    z = (skew - float(np.mean(null.skewness))) / spread if spread > 0 else math.copysign(math.inf, skew)
-    ratio = order.median / float(np.mean(null.coherence))
+    z = (skew - float(np.mean(null.skewness))) / spread if spread > 0 else math.nan
+    mean_coherence = float(np.mean(null.coherence))
+    ratio = order.median / mean_coherence if mean_coherence > 0 else math.nan
+    # a field with nothing in the band (flat) has no local order to measure
+    judged = verdict(order.median, ratio, skew, z) if order.band_fraction > 0 else "none"
     return FieldOrder(wavelength=float(wavelength), coherence=order.median,
                       surrogate_coherence=float(np.mean(null.coherence)), ratio=ratio, skewness=skew, skewness_z=z,
-                      band_fraction=order.band_fraction, verdict=verdict(order.median, ratio, skew, z))
+                      band_fraction=order.band_fraction, verdict=judged)
