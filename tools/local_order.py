@@ -59,7 +59,7 @@ def measure(run_dir: Path, from_cycle: float, draws: int = 8, stack: int = 1, al
     cycles = np.asarray(traj.time, dtype=float) * vibration.frequency
     landing = np.asarray(traj.kind) == 1
     frames = np.flatnonzero(landing if all_cycles else landing & from_cycle_on(cycles, from_cycle))
-    measured, series, shares, example = [], [], [], None
+    measured, series, shares, last = [], [], [], None
     for group in range(0, len(frames) - stack + 1, stack):
         ks = frames[group:group + stack]
         field = alternating_mean(height_field(np.asarray(traj.positions[j], dtype=float), d, lengths, resolution,
@@ -70,7 +70,9 @@ def measure(run_dir: Path, from_cycle: float, draws: int = 8, stack: int = 1, al
         measured.append(field_order(field, wavelength, draws=draws, seed=int(ks[-1])))
         shares.append(np.sign(measured[-1].skewness) * triad_angles(field, wavelength)[1].sum())
         series.append((float(cycles[ks[-1]]), measured[-1].skewness, measured[-1].skewness_z))
-        example = (field, local_order(field, wavelength), float(cycles[ks[-1]]))
+        last = (field, wavelength, float(cycles[ks[-1]]))
+    # the figure's field: the last one, its coherence map computed once, here
+    example = None if last is None else (last[0], local_order(last[0], last[1]), last[2])
     row = {"run": run_name(run_dir), "gamma": vibration.gamma(gravity), "frequency_hz": vibration.frequency,
            "from_cycle": from_cycle, "stack": stack, "fields": len(measured)}
     settled = from_cycle_on([c for c, _, _ in series], from_cycle)
