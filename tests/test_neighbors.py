@@ -187,11 +187,46 @@ def test_multi_step_graphs_split_chunks_exactly():
             assert [size for size, _ in plan] == sorted({size for size, _ in plan}, reverse=True)
     assert graph_launches(100, 16) == [(16, 6), (1, 4)]
     sim = _imploding_cloud("cpu", capacity=64)
-    for bad in (0, -3, 2.5, True):
+    for bad in (0, -3, 2.5, True, None, "8"):
         with pytest.raises(ValueError, match="steps_per_graph"):
             sim.steps_per_graph = bad
     sim.steps_per_graph = 8
     assert sim.steps_per_graph == 8
+
+
+def test_failed_multi_step_capture_falls_back_to_one_step_graphs(monkeypatch, caplog):
+    """A capture of 16 steps that fails hands its steps to one-step graphs (not to plain launches);
+    the run is the same, bit for bit, as one without graphs. Graphs are emulated on the CPU: a
+    "graph" runs its steps when launched, and any capture of more than one step fails."""
+    from warpdem.integrator import Integrator
+
+    launched = []
+
+    def capture(self, size, drive, damping_rate, stats):
+        if size > 1:
+            raise RuntimeError("emulated: too many nodes")
+
+        def graph():
+            launched.append(size)
+            self.launch_step(drive=drive, damping_rate=damping_rate, stats=stats)
+        return graph
+
+    monkeypatch.setattr(Integrator, "_capture", capture)
+    monkeypatch.setattr(wp, "capture_launch", lambda graph: graph())
+    emulated = _imploding_cloud("cpu", capacity=64)
+    emulated.integrator.uses_graph = True
+    emulated.steps_per_graph = 16
+    plain = _imploding_cloud("cpu", capacity=64)
+    with caplog.at_level("WARNING", logger="warpdem"):
+        emulated.step(100)
+    plain.step(100)
+    assert emulated.integrator.uses_graph and emulated.steps_per_graph == 1
+    assert launched == [1] * 100, "every step, the failed 16-step graph's included, ran as a one-step graph"
+    assert any("16 steps failed" in r.getMessage() for r in caplog.records)
+    assert emulated.steps == plain.steps == 100
+    a, b = emulated.state(), plain.state()
+    for key in ("position", "velocity", "angular_velocity"):
+        np.testing.assert_array_equal(a[key], b[key])
 
 
 def test_multi_step_graph_with_growth_matches_one_step_graphs(device):

@@ -5,8 +5,8 @@ clock to t + dt, the neighbour-list check with its conditional rebuild, every fo
 with the mid-step velocities (``kernels.forces.compute``), the second half kick with the
 blow-up checks (``kick``). On CUDA the step of each mode (vibrating, settling with a given drag)
 is captured once in a graph and replayed (``steps_per_graph`` steps to a graph, and one-step
-graphs for what is left of a chunk); elsewhere, or if a capture fails, it is launched kernel by
-kernel. The Integrator holds no physics state of its own: it launches on the model, state,
+graphs for what is left of a chunk); elsewhere, or if a one-step capture fails, it is launched
+kernel by kernel (a failed capture of several steps falls back to one-step graphs). The Integrator holds no physics state of its own: it launches on the model, state,
 contacts and neighbour list it was given.
 
 A neighbour-list rebuild that does not fit its tables halts the step on the device (every later
@@ -59,7 +59,11 @@ class Integrator:
 
     @steps_per_graph.setter
     def steps_per_graph(self, value):
-        if isinstance(value, bool) or int(value) != value or value < 1:
+        try:
+            whole = not isinstance(value, bool) and int(value) == value and value >= 1
+        except (TypeError, ValueError):
+            whole = False
+        if not whole:
             raise ValueError(f"steps_per_graph must be a whole number >= 1, got {value!r}")
         self._steps_per_graph = int(value)
         self.drop_graphs()
@@ -127,12 +131,20 @@ class Integrator:
             after_chunk(k)
 
     def _replay(self, k, mode, drive, damping_rate, stats):
-        """Run ``k`` steps as graph launches: ``steps_per_graph`` at a time, then one at a time."""
+        """Run ``k`` steps as graph launches: ``steps_per_graph`` at a time, then one at a time.
+
+        If a capture of several steps fails, one-step graphs take over (``steps_per_graph`` becomes
+        1); if a one-step capture fails, plain launches.
+        """
         for size, launches in graph_launches(k, self.steps_per_graph):
             graph, ran = (None, 0)
             if self.uses_graph:
                 graph, ran = self._graph_for((mode, size), size, drive, damping_rate, stats)
-            if graph is None:  # a capture failed: plain launches from now on
+            if graph is None and size > 1 and self.uses_graph:
+                self._steps_per_graph = 1
+                self._replay(size * launches, mode, drive, damping_rate, stats)
+                continue
+            if graph is None:
                 for _ in range(size * launches):
                     self.launch_step(drive=drive, damping_rate=damping_rate, stats=stats)
                 continue
@@ -152,23 +164,31 @@ class Integrator:
 
     def _graph_for(self, key, size, drive, damping_rate, stats):
         """(captured graph of ``size`` steps for this key, or None if capture fails here; steps it already
-        ran: 0 or ``size``)."""
+        ran: 0 or ``size``). A failed one-step capture switches graphs off."""
         graph = self._graphs.get(key)
         if graph is not None:
             return graph, 0
         try:
-            # modules are loaded before capturing (Warp's default), none compiles inside the capture
-            with wp.ScopedCapture(device=self.device) as capture:
-                for _ in range(size):
-                    self.launch_step(drive=drive, damping_rate=damping_rate, stats=stats)
-            wp.capture_launch(capture.graph)  # instantiate (and run) once: this is where it can fail
-        except Exception as exc:  # noqa: BLE001 - any capture failure falls back to plain launches
-            log.warning("CUDA graph capture failed (%s); falling back to kernel-by-kernel launches", exc)
-            self.uses_graph = False
+            graph = self._capture(size, drive, damping_rate, stats)
+            wp.capture_launch(graph)  # instantiate (and run) once: this is where it can fail
+        except Exception as exc:  # noqa: BLE001 - any capture failure falls back
             # the failed launch ran nothing; the capture itself launched nothing either
+            if size > 1:
+                log.warning("CUDA graph capture of %d steps failed (%s); falling back to one-step graphs", size, exc)
+            else:
+                log.warning("CUDA graph capture failed (%s); falling back to kernel-by-kernel launches", exc)
+                self.uses_graph = False
             return None, 0
-        self._graphs[key] = capture.graph
-        return capture.graph, size  # instantiating it ran its steps
+        self._graphs[key] = graph
+        return graph, size  # instantiating it ran its steps
+
+    def _capture(self, size, drive, damping_rate, stats):
+        """The launches of ``size`` steps captured in a CUDA graph (not yet run)."""
+        # modules are loaded before capturing (Warp's default), none compiles inside the capture
+        with wp.ScopedCapture(device=self.device) as capture:
+            for _ in range(size):
+                self.launch_step(drive=drive, damping_rate=damping_rate, stats=stats)
+        return capture.graph
 
 
 def graph_launches(steps: int, steps_per_graph: int) -> list[tuple[int, int]]:
