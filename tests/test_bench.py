@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from warpdem.bench import _mixed_particles, measure
+from warpdem.bench import D1, LAYERS, MIXED, _mixed_particles, default_edge, measure
 
 
 def test_bench_settles_the_layer_and_times_cycle_pieces():
@@ -41,7 +41,7 @@ def _contacting_pairs(positions, diameters, width):
     return pairs[np.einsum("ij,ij->i", dx, dx) < reach**2]
 
 
-@pytest.mark.parametrize("case, edge", [("mixed", 0.0012), ("binary_mixed", 0.0008)])
+@pytest.mark.parametrize("case, edge", [("mixed", 0.0012), ("binary_mixed", 0.0008), ("pattern_mixed", 0.0012)])
 def test_mixed_case_is_a_contact_dense_bed_in_scrambled_order(case, edge):
     positions, diameters, species, width = _mixed_particles(case, edge)
     pairs = _contacting_pairs(positions, diameters, width)
@@ -56,6 +56,9 @@ def test_mixed_case_is_a_contact_dense_bed_in_scrambled_order(case, edge):
     # the bench protocol (settled at rest, vibration on, timed): at least 4 closed contacts per particle
     row = measure(case, edge, "cpu", warmup=10, steps=20, settle=2.0e-4)
     assert row["particles"] == n
+    layers = sum(spec["count"] for spec in LAYERS[MIXED[case]] if spec["diameter"] == D1)
+    large = np.sum(diameters == D1)
+    assert abs(large / (width / D1) ** 2 - layers) < 0.05 * layers, "the recipe's layers of large spheres per area"
     assert row["contacts_per_particle"] >= 4.0
     assert 2 * len(pairs) / n >= 4.0  # already in the built packing
 
@@ -78,3 +81,9 @@ def test_reference_variant_times_the_reference_engine():
     assert np.isfinite(row["particle_steps_per_s"]) and row["particle_steps_per_s"] > 0
     assert row["contacts_per_particle"] == pytest.approx(4 + 2 * 6 / 7, abs=0.01)
     assert row["rebuilds"] == 20 and row["list_row_max"] <= row["capacity"]
+
+
+def test_cases_default_to_their_own_box():
+    """Without --edge the paper's layers run in its 2 cm box and the pattern layers in a 100 d box."""
+    assert default_edge("mono") == default_edge("binary_mixed") == 0.02
+    assert default_edge("pattern") == default_edge("pattern_mixed") == pytest.approx(100 * D1)

@@ -14,7 +14,7 @@ OUT=${OUT:-/tmp/out}; R=$OUT/perf; mkdir -p "$R"
 BASE=$(cd "${BASE:-.gpuhost/base}" 2>/dev/null && pwd || true)
 ORIG_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH=$ROOT${ORIG_PYTHONPATH:+:$ORIG_PYTHONPATH} PYTHONUNBUFFERED=1
-CASES=${CASES:-mono binary dense mixed binary_mixed}
+CASES=${CASES:-mono binary dense mixed binary_mixed pattern_mixed}
 BASE_CASES=${BASE_CASES:-mono binary dense}  # the cases the base tree has
 STEPS=${STEPS:-2000}; WARMUP=${WARMUP:-1000}
 if [ -d .gpuhost/py ]; then python3 -m pip install -q --no-index --no-deps .gpuhost/py/*.whl >/dev/null 2>&1; fi

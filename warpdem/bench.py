@@ -21,7 +21,9 @@ Cases: ``mono`` and ``binary``, the paper's column-stacked lattice layers; ``den
 cubic lattice with every neighbour pressed; ``mixed`` and ``binary_mixed``, the same particle
 sets as ``mono`` and ``binary`` in a random bed at rest under gravity (about 5 closed contacts
 per particle) with the particle order scrambled, so that partner reads are random gathers: the
-realistic state of a vibrated layer. Their packing is built on the host before the timing (a
+realistic state of a vibrated layer; ``pattern`` and ``pattern_mixed``, 6 layers of 0.16 mm
+spheres in a 100 d (16 mm) box, 58,806 spheres: a typical pattern study (the 60k-sphere row of
+docs/performance.md; ``--edge`` overrides the box as for the others). Their packing is built on the host before the timing (a
 random tile of about 12 d repeated across the box: 3 s mono, 18 s binary on a 2-core machine;
 cached per process, so the variants of a case reuse it).
 """
@@ -30,7 +32,6 @@ from __future__ import annotations
 
 import argparse
 import functools
-import itertools
 import json
 import time
 
@@ -48,13 +49,17 @@ D1, D2 = 1.6e-4, 8.0e-5
 LAYERS = {
     "mono": [{"diameter": D1, "count": 7}],
     "binary": [{"diameter": D1, "count": 5}, {"diameter": D2, "count": 4, "species": 1}],
+    "pattern": [{"diameter": D1, "count": 6}],  # a typical pattern study: 6 layers, 100 d box (58,806)
 }
+#: Box edge of a case when ``--edge`` is not given [m]: the paper's 2 cm, 100 d for the pattern layer.
+DEFAULT_EDGE = {"pattern": 100 * D1, "pattern_mixed": 100 * D1}
 #: Benchmark cases: the paper's layers; "dense": 7 layers of 0.16 mm spheres on a simple cubic
 #: lattice, lateral sides periodic, every lattice neighbour pressed by 1e-7 d, so ~6 open contacts
 #: per particle from the first step (a contact-dense stand-in for a randomised layer, for the cost
-#: of contacts and their statistics); "mixed" / "binary_mixed": the particles of "mono" / "binary"
-#: (same counts per box, to a tile's rounding) in a random bed at rest, indices scrambled (_mixed_particles).
-MIXED = {"mixed": "mono", "binary_mixed": "binary"}
+#: of contacts and their statistics); "mixed" / "binary_mixed" / "pattern_mixed": the particles of
+#: "mono" / "binary" / "pattern" (same counts per box, to a tile's rounding) in a random bed at rest,
+#: indices scrambled (_mixed_particles).
+MIXED = {"mixed": "mono", "binary_mixed": "binary", "pattern_mixed": "pattern"}
 CASES = (*LAYERS, "dense", *MIXED)
 DENSE_SQUEEZE = 1.0e-7  # relative overlap of lattice neighbours in the "dense" case
 #: Lateral width of the random tile the mixed beds repeat [large diameters]; a box edge holds
@@ -62,6 +67,11 @@ DENSE_SQUEEZE = 1.0e-7  # relative overlap of lattice neighbours in the "dense" 
 MIXED_TILE = 12.0
 #: FIRE iterations of the mixed beds: (load / weight, iterations), compaction then relaxation.
 MIXED_SCHEDULE = ((1.0e4, 1000), *((10.0 ** (4.0 - 0.5 * k), 300) for k in range(1, 9)), (1.0, 500))
+
+
+def default_edge(case: str) -> float:
+    """The box edge a case runs at when none is given [m]."""
+    return DEFAULT_EDGE.get(case, 0.02)
 
 
 def _dense_particles(edge: float):
@@ -342,7 +352,8 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--device", default=None)
     parser.add_argument("--cases", nargs="+", default=["mono", "binary"], choices=sorted(CASES))
-    parser.add_argument("--edge", type=float, nargs="+", default=[0.02], help="box edge(s) [m]")
+    parser.add_argument("--edge", type=float, nargs="+", default=None,
+                        help="box edge(s) [m] (default: 0.02, the paper's box; 0.016 = 100 d for the pattern cases)")
     parser.add_argument("--settle", type=float, default=2.0e-3, help="settling time at rest before the vibration [s]")
     parser.add_argument("--warmup", type=int, default=500, help="vibrated steps before the timed window")
     parser.add_argument("--steps", type=int, default=2000, help="timed steps (layer still on the floor)")
@@ -357,7 +368,9 @@ def main(argv=None):
     header = f"{'case':12s} {'variant':9s} {'edge m':>7s} {'N':>8s} {'p-steps/s':>11s} {'steps/s':>9s} " \
              f"{'contacts/p':>10s} {'rebuilds':>8s} {'B/particle':>10s} {'GPU B/p':>8s}  device"
     print(header, flush=True)
-    for case, edge, variant in itertools.product(args.cases, args.edge, args.variants):
+    runs = [(case, edge, variant) for case in args.cases for edge in (args.edge or [default_edge(case)])
+            for variant in args.variants]
+    for case, edge, variant in runs:
         r = measure(case, edge, args.device, args.warmup, args.steps, variant, settle=args.settle,
                     cycles=args.cycles, chunks=args.chunks, report=_print_piece)
         rows.append(r)
