@@ -9,7 +9,8 @@ container.
 
 Stiffness: E = 1e6 Pa instead of the paper's 1e8 (K_l = E d = 160 N/m, t_c = 3.4e-5 s, dt =
 t_c/50 = 6.8e-7 s, 24,465 steps a cycle instead of 244,653), so that the two runs (15 periods)
-take about two minutes of CPU (121 s measured for 13 periods on a 2-core CPU). A linear spring's dynamics depend on the stiffness only through t_c / T
+take about two minutes of CPU (the three tests of this file: 106 s on the 2-core machine, 2026-12-18,
+`pytest tests/test_validation_flight.py --durations=0`, beside two niced runs; the limit is 3 minutes). A linear spring's dynamics depend on the stiffness only through t_c / T
 (here 2e-3). The take-off from rest does not move measurably with it: 0.0873, 0.0875 and 0.0825
 periods at E = 1e6, 1e7 and 1e8 (Gamma 2, e = 0.5; ball 0.0833). The take-off after a landing
 does: it lags the ball by 0.041-0.066 periods at E = 1e6, 0.026-0.040 at 1e7 and 0.009-0.019 at 1e8
