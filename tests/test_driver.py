@@ -301,6 +301,29 @@ def test_local_order_tool_reads_a_run_folder(finished_run, tmp_path):
     assert (tmp_path / "o.png").stat().st_size > 0 and (tmp_path / "c.png").stat().st_size > 0
 
 
+def test_runs_table_reads_a_run_folder(finished_run, tmp_path):
+    """tools/runs_table.py on a finished run: one row with the run's own Gamma, frequency, lattice
+    seed and landings from the cycle asked for."""
+    import csv
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+    from runs_table import main as runs_table_main
+
+    from warpdem.config import load_config
+
+    config = load_config(finished_run / "config.yaml")
+    out = tmp_path / "runs.csv"
+    assert runs_table_main([f"{finished_run}@1", "--csv", str(out)]) == 0
+    (row,) = list(csv.DictReader(out.open()))
+    assert int(row["seed [1]"]) == config.particles["seed"]
+    assert float(row["frequency [Hz]"]) == pytest.approx(config.vibration.frequency)
+    assert float(row["from_cycle"]) == 1.0
+    with h5py.File(finished_run / "trajectory.h5md") as f:
+        kind = f["observables/frame_kind/value"][()]
+        cycles = f["particles/all/position/time"][()] * config.vibration.frequency
+    assert int(row["landings [1]"]) == np.count_nonzero((kind == 1) & (cycles >= 1.0)) > 0
+
+
 def test_stiffness_check_measures_a_run_folder(finished_run):
     """tools/stiffness_check.py's measure() on a finished run: its step, counts and overlaps match the
     run; compared with itself, every criterion that the sampling can resolve passes."""

@@ -42,11 +42,14 @@ def scan_row(run_dir: Path, from_cycle: float) -> tuple[dict, list[dict]]:
     """One run's table row (with its ``from_cycle``), its analysis summary taken from ``from_cycle``
     on, and its landings' rows."""
     landings, _, summary = summarize_run(run_dir, from_cycle=from_cycle)
-    task = {"name": run_name(run_dir), "params": {}}
+    config = load_config(run_dir / "config.yaml")
+    # runs from several sweeps and studies: every row names its lattice seed
+    seed = (config.particles or {}).get("seed", config.seed) if isinstance(config.particles, dict) else config.seed
+    task = {"name": run_name(run_dir), "params": {}, "seed": seed}
     record = run_dir / "point.json"  # a sweep point: its layer depth (a chain point's config has a particle file)
     if record.is_file():
         task["layer_depth"] = (json.loads(record.read_text(encoding="utf-8")).get("row") or {}).get("layer_depth")
-    row = point_row(run_dir, load_config(run_dir / "config.yaml"), task, summary=summary)
+    row = point_row(run_dir, config, task, summary=summary)
     median = summary.get("median") or {}
     response = summary.get("temporal_response_of_landings") or {}
     row.update({
