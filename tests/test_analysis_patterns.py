@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from warpdem.analysis import height_field, height_field_from_image, radial_spectrum, symmetry, temporal_response
+from warpdem.analysis import (height_field, height_field_from_image, landing_interval, radial_spectrum, symmetry,
+                              temporal_response)
 from warpdem.analysis.heightfield import HeightField
 
 L = 0.02
@@ -101,6 +102,21 @@ def test_temporal_response_labels():
     assert temporal_response(same).label == "f"
     random = [noisy(rng.normal(size=base.shape)) for _ in range(6)]
     assert temporal_response(random).label == "none"
+    # landings two cycles apart (flights of about 2T): periods in cycles are twice those in frames
+    assert temporal_response(f2, cycles_per_frame=2).label == "f/4"  # inverts every landing
+    assert temporal_response(same, cycles_per_frame=2).label == "f/2"  # the same at every landing
+    assert temporal_response(f4, cycles_per_frame=2).label == "f/8"
+    with pytest.raises(ValueError, match="cycles_per_frame"):
+        temporal_response(f2, cycles_per_frame=1.5)
+
+
+def test_landing_interval_counts_whole_cycles_between_landings():
+    # every other cycle (Gamma 6.2, f* 0.8: landings measured at cycles 12.79, 14.75, ...)
+    assert landing_interval([12.79, 14.75, 16.77, 18.76, 20.76]) == 2
+    # period-doubled flights of 1.28 and 0.72 periods: a landing about once a cycle
+    assert landing_interval([6.0, 7.28, 8.0, 9.28, 10.0, 11.28]) == 1
+    assert landing_interval([6.0, 7.5, 8.0, 9.5, 10.0, 11.5, 12.0]) == 1  # 1.5 and 0.5
+    assert landing_interval([3.0]) == 1 and landing_interval([]) == 1
 
 
 # ------------------------------------------------------------------ network metrics

@@ -124,6 +124,26 @@ def test_a_disordered_surface_that_inverts_at_each_landing_is_an_isotropic_patte
     assert summary["temporal_response_of_landings"]["label"] == "none"
 
 
+def test_landings_every_other_cycle_that_invert_are_an_f4_response():
+    """A layer whose flights last about two periods (Gamma 6.2 in docs/validation.md) lands every
+    other cycle. Stripes that invert at each such landing repeat after four cycles: f/4, not the
+    f/2 that a count in landings would give. The same landings one cycle apart stay f/2."""
+    from warpdem.analysis.run import analyze_frames
+
+    n = 64
+    stripes = [0.6 * pattern("stripes", n, 8) * (-1) ** c for c in range(8)]
+    positions, info = _landings_of(stripes)  # landing c at cycle c + 0.7
+    _, _, each_cycle = analyze_frames(positions, info, frequency=40.0)
+    assert each_cycle["temporal_response_of_landings"]["label"] == "f/2"
+    assert each_cycle["temporal_response_of_landings"]["cycles_per_frame"] == 1
+    c = np.arange(len(stripes))
+    info.update(time=(2 * c + 0.7) / 40.0)  # landing c at cycle 2 c + 0.7
+    _, _, every_other = analyze_frames(positions, info, frequency=40.0)
+    response = every_other["temporal_response_of_landings"]
+    assert response["cycles_per_frame"] == 2 and response["label"] == "f/4"
+    assert response["lag1"] < -0.8 and response["lag2"] > 0.8
+
+
 def test_from_cycle_takes_the_summary_over_the_settled_pattern_and_keeps_every_row():
     """Six landings of the start's square lattice (16 waves across), then six of an f/2 stripe
     pattern (8 waves): from cycle 6 on, the summary sees only the stripes, their wavelength and

@@ -10,11 +10,11 @@ from .pattern import PatternResult, analyze_field
 from .segregation import SegregationProfile, lacey_index, lacey_index_auto, segregation_profile
 from .spectrum import SpectrumResult, radial_spectrum
 from .symmetry import SymmetryResult, symmetry
-from .temporal import TemporalResponse, temporal_response
+from .temporal import TemporalResponse, landing_interval, temporal_response
 
 __all__ = [
     "HeightField", "height_field", "height_field_from_image", "SpectrumResult", "radial_spectrum",
-    "SymmetryResult", "symmetry", "TemporalResponse", "temporal_response", "SegregationProfile",
+    "SymmetryResult", "symmetry", "TemporalResponse", "temporal_response", "landing_interval", "SegregationProfile",
     "segregation_profile", "lacey_index", "VerticalAmplitude", "vertical_amplitude", "NetworkMetrics",
     "find_nodes", "network_metrics", "PatternResult", "analyze_field", "lacey_index_auto", "OverlapStats",
     "contact_overlaps", "LocalOrder", "local_order", "FieldOrder", "field_order", "triad_skewness", "alternating_mean",

@@ -41,7 +41,7 @@ from .overlaps import contact_overlaps
 from .pattern import analyze_field
 from .segregation import lacey_index_auto, segregation_profile
 from .symmetry import FLAT_RMS_D
-from .temporal import THRESHOLD, correlation, pattern_smoothing, smoothed, temporal_response
+from .temporal import THRESHOLD, correlation, landing_interval, pattern_smoothing, smoothed, temporal_response
 
 COLUMNS = [
     ("step", "1"), ("time", "s"), ("cycle", "1"), ("phase", "1"), ("wavelength", "m"), ("wavelength_quantised", "m"),
@@ -165,7 +165,8 @@ def analyze_frames(positions, info, *, frequency, resolution=None, frames="landi
     kept = [r for r, s in zip(rows, settled) if s]
     settled_landings = [i for i in landing if settled[i]]
     landing_response = _sequence_response([fields[i] for i in settled_landings],
-                                          sigma if settled_landings == landing else None)
+                                          sigma if settled_landings == landing else None,
+                                          landing_interval([rows[i]["cycle"] for i in settled_landings]))
     temporal = _temporal(positions, info, resolution, frequency, from_cycle)
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
@@ -254,13 +255,14 @@ def analyze_run(run_dir, *, resolution=None, frames="landing", from_cycle=0.0) -
     return out
 
 
-def _response(fields, sigma=None) -> dict:
-    """Temporal response of successive height fields, correlated on their pattern's scale
-    (``sigma`` [cells]: the smoothing, if already known)."""
+def _response(fields, sigma=None, cycles_per_frame=1) -> dict:
+    """Temporal response of successive height fields, ``cycles_per_frame`` drive cycles apart,
+    correlated on their pattern's scale (``sigma`` [cells]: the smoothing, if already known)."""
     if sigma is None:
         sigma = pattern_smoothing(fields)
-    r = temporal_response([f.z for f in fields], smooth=sigma, periodic=fields[0].periodic)
-    return {"lag1": r.lag1, "lag2": r.lag2, "lag4": r.lag4, "label": r.label}
+    r = temporal_response([f.z for f in fields], smooth=sigma, periodic=fields[0].periodic,
+                          cycles_per_frame=cycles_per_frame)
+    return {"lag1": r.lag1, "lag2": r.lag2, "lag4": r.lag4, "label": r.label, "cycles_per_frame": r.cycles_per_frame}
 
 
 def _inverts(rows, landing, n) -> bool:
@@ -282,9 +284,10 @@ def _frame_correlations(rows, fields):
     return sigma
 
 
-def _sequence_response(fields, sigma=None):
-    """The temporal response of successive frames, with their count (None for fewer than 3)."""
-    return {**_response(fields, sigma), "frames": len(fields)} if len(fields) >= 3 else None
+def _sequence_response(fields, sigma=None, cycles_per_frame=1):
+    """The temporal response of successive frames (``cycles_per_frame`` drive cycles apart), with
+    their count (None for fewer than 3)."""
+    return {**_response(fields, sigma, cycles_per_frame), "frames": len(fields)} if len(fields) >= 3 else None
 
 
 def _temporal(positions, info, resolution, frequency, from_cycle=0.0):

@@ -24,17 +24,21 @@ THRESHOLD = 0.5
 
 @dataclass(frozen=True)
 class TemporalResponse:
-    """Median normalised correlation of mean-removed height fields 1, 2 and 4 cycles apart (the
+    """Median normalised correlation of mean-removed height fields 1, 2 and 4 frames apart (the
     median, so that a transient shorter than half the run, or a stray frame, does not set it), and a label.
 
-    label: "f/2" (lag 1 inverts or fails to repeat, lag 2 repeats), "f/4" (lags 1 and 2 do not
-    repeat, lag 4 repeats), "f" (lag 1 repeats), "none" otherwise or with too few snapshots.
+    label, for frames one drive cycle apart: "f/2" (lag 1 inverts or fails to repeat, lag 2
+    repeats), "f/4" (lags 1 and 2 do not repeat, lag 4 repeats), "f" (lag 1 repeats), "none"
+    otherwise or with too few snapshots. With frames ``cycles_per_frame`` cycles apart (a layer
+    that lands every other cycle) the period in cycles is that many times the period in frames:
+    landings two cycles apart that invert and repeat at the next but one are "f/4".
     """
 
     lag1: float
     lag2: float
     lag4: float
     label: str
+    cycles_per_frame: int = 1
 
 
 def correlation(a, b) -> float:
@@ -67,10 +71,15 @@ def pattern_smoothing(fields: list[HeightField]) -> float:
     return float(NODE_SMOOTH * np.median(wavelengths) / min(fields[0].spacing))
 
 
-def temporal_response(fields, *, smooth: float = 0.0, periodic=(True, True)) -> TemporalResponse:
+def temporal_response(fields, *, smooth: float = 0.0, periodic=(True, True),
+                      cycles_per_frame: int = 1) -> TemporalResponse:
     """``fields``: sequence of (ny, nx) height arrays [m], one per cycle, all at the same phase
-    (or successive landings). ``smooth``: Gaussian width [cells] applied to each field first
-    (:func:`pattern_smoothing`; ``periodic`` (x, y) wraps it)."""
+    (or successive landings, ``cycles_per_frame`` drive cycles apart: :func:`landing_interval`).
+    ``smooth``: Gaussian width [cells] applied to each field first (:func:`pattern_smoothing`;
+    ``periodic`` (x, y) wraps it)."""
+    if isinstance(cycles_per_frame, bool) or int(cycles_per_frame) != cycles_per_frame or cycles_per_frame < 1:
+        raise ValueError(f"cycles_per_frame must be a whole number >= 1, got {cycles_per_frame!r}")
+    cycles_per_frame = int(cycles_per_frame)
     z = [smoothed(f, smooth, periodic) for f in fields]
 
     def lag(n):
@@ -79,11 +88,25 @@ def temporal_response(fields, *, smooth: float = 0.0, periodic=(True, True)) -> 
 
     c1, c2, c4 = lag(1), lag(2), lag(4)
     if np.isfinite(c1) and c1 >= THRESHOLD:
-        label = "f"
+        frames = 1
     elif np.isfinite(c2) and c2 >= THRESHOLD:
-        label = "f/2"
+        frames = 2
     elif np.isfinite(c4) and c4 >= THRESHOLD and c2 < THRESHOLD:
-        label = "f/4"
+        frames = 4
     else:
-        label = "none"
-    return TemporalResponse(lag1=c1, lag2=c2, lag4=c4, label=label)
+        frames = 0
+    period = frames * cycles_per_frame  # drive cycles
+    label = "none" if period == 0 else "f" if period == 1 else f"f/{period}"
+    return TemporalResponse(lag1=c1, lag2=c2, lag4=c4, label=label, cycles_per_frame=cycles_per_frame)
+
+
+def landing_interval(cycles) -> int:
+    """Drive cycles between successive landings, as a whole number >= 1, from the landing cycles
+    ``cycles`` (1 with fewer than two): the rounded median of half the span of each two successive
+    intervals, so that flights alternating long and short (period-doubled: 1.5 and 0.5 periods,
+    say) count as one landing a cycle, and flights of about two periods as one every two."""
+    c = np.sort(np.asarray(cycles, dtype=float))
+    if c.size < 2:
+        return 1
+    spans = (c[2:] - c[:-2]) / 2.0 if c.size >= 3 else np.diff(c)
+    return max(1, int(np.rint(np.median(spans))))
