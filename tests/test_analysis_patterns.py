@@ -106,8 +106,9 @@ def test_temporal_response_labels():
     assert temporal_response(f2, cycles_per_frame=2).label == "f/4"  # inverts every landing
     assert temporal_response(same, cycles_per_frame=2).label == "f/2"  # the same at every landing
     assert temporal_response(f4, cycles_per_frame=2).label == "f/8"
-    with pytest.raises(ValueError, match="cycles_per_frame"):
-        temporal_response(f2, cycles_per_frame=1.5)
+    for bad in (1.5, 0, True, "2", float("nan")):
+        with pytest.raises(ValueError, match="cycles_per_frame"):
+            temporal_response(f2, cycles_per_frame=bad)
 
 
 def test_landing_interval_counts_whole_cycles_between_landings():
@@ -117,6 +118,12 @@ def test_landing_interval_counts_whole_cycles_between_landings():
     assert landing_interval([6.0, 7.28, 8.0, 9.28, 10.0, 11.28]) == 1
     assert landing_interval([6.0, 7.5, 8.0, 9.5, 10.0, 11.5, 12.0]) == 1  # 1.5 and 0.5
     assert landing_interval([3.0]) == 1 and landing_interval([]) == 1
+    assert landing_interval([3.0, 5.1]) == 2  # two landings: their one interval
+    assert landing_interval([1.0, np.nan, 3.0, 5.0, 7.0]) == 2  # a frame without a time is left out
+    # flights of 1 and 2 periods in turn: 1.5 cycles a landing, no whole number, no label
+    assert landing_interval([0.0, 1.0, 3.0, 4.0, 6.0, 7.0, 9.0]) is None
+    inverting = [np.full((4, 4), (-1.0) ** c) + np.eye(4) for c in range(6)]
+    assert temporal_response(inverting, cycles_per_frame=None).label == "none"
 
 
 # ------------------------------------------------------------------ network metrics

@@ -187,32 +187,42 @@ def test_multi_step_graphs_split_chunks_exactly():
             assert [size for size, _ in plan] == sorted({size for size, _ in plan}, reverse=True)
     assert graph_launches(100, 16) == [(16, 6), (1, 4)]
     sim = _imploding_cloud("cpu", capacity=64)
-    for bad in (0, -3, 2.5, True, None, "8"):
+    for bad in (0, -3, 2.5, True, None, "8", float("inf")):
         with pytest.raises(ValueError, match="steps_per_graph"):
             sim.steps_per_graph = bad
     sim.steps_per_graph = 8
     assert sim.steps_per_graph == 8
 
 
-def test_failed_multi_step_capture_falls_back_to_one_step_graphs(monkeypatch, caplog):
-    """A capture of 16 steps that fails hands its steps to one-step graphs (not to plain launches);
-    the run is the same, bit for bit, as one without graphs. Graphs are emulated on the CPU: a
-    "graph" runs its steps when launched, and any capture of more than one step fails."""
+@pytest.mark.parametrize("fails", ["capture", "instantiation", "every capture"])
+def test_failed_multi_step_capture_falls_back_to_one_step_graphs(monkeypatch, caplog, fails):
+    """A 16-step graph that fails (in its capture, or at its first launch, where CUDA instantiates
+    it) hands its steps to one-step graphs, not to plain launches; if one-step captures fail too,
+    graphs go off. Either way the run is the same, bit for bit, as one without graphs. Graphs are
+    emulated on the CPU: a "graph" runs its steps when launched."""
     from warpdem.integrator import Integrator
 
     launched = []
 
-    def capture(self, size, drive, damping_rate, stats):
-        if size > 1:
-            raise RuntimeError("emulated: too many nodes")
+    class Graph:
+        def __init__(self, integrator, size, kwargs):
+            self.integrator, self.size, self.kwargs, self.runs = integrator, size, kwargs, 0
 
-        def graph():
-            launched.append(size)
-            self.launch_step(drive=drive, damping_rate=damping_rate, stats=stats)
-        return graph
+        def launch(self):
+            if self.runs == 0 and (fails == "instantiation" and self.size > 1):
+                raise RuntimeError("emulated: instantiation failed")
+            self.runs += 1
+            launched.append(self.size)
+            for _ in range(self.size):
+                self.integrator.launch_step(**self.kwargs)
+
+    def capture(self, size, drive, damping_rate, stats):
+        if fails == "every capture" or (fails == "capture" and size > 1):
+            raise RuntimeError("emulated: too many nodes")
+        return Graph(self, size, {"drive": drive, "damping_rate": damping_rate, "stats": stats})
 
     monkeypatch.setattr(Integrator, "_capture", capture)
-    monkeypatch.setattr(wp, "capture_launch", lambda graph: graph())
+    monkeypatch.setattr(wp, "capture_launch", lambda graph: graph.launch())
     emulated = _imploding_cloud("cpu", capacity=64)
     emulated.integrator.uses_graph = True
     emulated.steps_per_graph = 16
@@ -220,9 +230,14 @@ def test_failed_multi_step_capture_falls_back_to_one_step_graphs(monkeypatch, ca
     with caplog.at_level("WARNING", logger="warpdem"):
         emulated.step(100)
     plain.step(100)
-    assert emulated.integrator.uses_graph and emulated.steps_per_graph == 1
-    assert launched == [1] * 100, "every step, the failed 16-step graph's included, ran as a one-step graph"
+    assert emulated.steps_per_graph == 1
     assert any("16 steps failed" in r.getMessage() for r in caplog.records)
+    if fails == "every capture":
+        assert not emulated.integrator.uses_graph and launched == []
+        assert any("kernel-by-kernel" in r.getMessage() for r in caplog.records)
+    else:
+        assert emulated.integrator.uses_graph
+        assert launched == [1] * 100, "every step, the failed 16-step graph's included, ran as a one-step graph"
     assert emulated.steps == plain.steps == 100
     a, b = emulated.state(), plain.state()
     for key in ("position", "velocity", "angular_velocity"):

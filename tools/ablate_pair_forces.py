@@ -39,7 +39,7 @@ import warp as wp
 
 wp.config.log_level = wp.LOG_WARNING
 
-from warpdem.bench import build  # noqa: E402
+from warpdem.bench import build, default_edge  # noqa: E402
 from warpdem.kernels import forces as kf  # noqa: E402
 from warpdem.kernels import integrate as ki  # noqa: E402
 from warpdem.kernels.contacts import (  # noqa: E402
@@ -304,7 +304,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--device", default="cuda:0")
     parser.add_argument("--cases", nargs="+", default=["mixed"])
-    parser.add_argument("--edge", type=float, default=0.02, help="box edge [m]")
+    parser.add_argument("--edge", type=float, default=None, help="box edge [m] (default: the case's own, bench.default_edge)")
     parser.add_argument("--settle", type=float, default=3.0e-4, help="settling time [s]")
     parser.add_argument("--warmup", type=int, default=400)
     parser.add_argument("--repeats", type=int, default=200)
@@ -313,7 +313,8 @@ def main(argv=None):
     args = parser.parse_args(argv)
     results = []
     for case in args.cases:
-        results.append(run_case(case, args.edge, args.device, args.settle, args.warmup, args.repeats, args.sorted))
+        results.append(run_case(case, args.edge or default_edge(case), args.device, args.settle, args.warmup, args.repeats,
+                                args.sorted))
         print_result(results[-1])
         if args.json:
             with open(args.json, "w") as fh:

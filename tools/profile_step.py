@@ -22,7 +22,7 @@ import warp as wp
 
 wp.config.log_level = wp.LOG_WARNING
 
-from warpdem.bench import build  # noqa: E402
+from warpdem.bench import build, default_edge  # noqa: E402
 
 
 def profile(case: str, edge: float, device: str, settle: float, warmup: int, steps: int) -> dict:
@@ -73,7 +73,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--device", default="cuda:0")
     parser.add_argument("--cases", nargs="+", default=["mono", "binary"])
-    parser.add_argument("--edge", type=float, default=0.02, help="box edge [m]")
+    parser.add_argument("--edge", type=float, default=None, help="box edge [m] (default: the case's own, bench.default_edge)")
     parser.add_argument("--settle", type=float, default=2.0e-3, help="settling time [s]")
     parser.add_argument("--warmup", type=int, default=500)
     parser.add_argument("--steps", type=int, default=200)
@@ -81,7 +81,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     out = []
     for case in args.cases:
-        p = profile(case, args.edge, args.device, args.settle, args.warmup, args.steps)
+        p = profile(case, args.edge or default_edge(case), args.device, args.settle, args.warmup, args.steps)
         print_profile(p)
         out.append(p)
     if args.json:

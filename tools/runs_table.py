@@ -43,8 +43,10 @@ def scan_row(run_dir: Path, from_cycle: float) -> tuple[dict, list[dict]]:
     on, and its landings' rows."""
     landings, _, summary = summarize_run(run_dir, from_cycle=from_cycle)
     config = load_config(run_dir / "config.yaml")
-    # runs from several sweeps and studies: every row names its lattice seed
-    seed = (config.particles or {}).get("seed", config.seed) if isinstance(config.particles, dict) else config.seed
+    # runs from several sweeps and studies: every row names its lattice seed (-1: particles from a
+    # file, as a chain point's, whose lattice, if any, was seeded elsewhere)
+    particles = config.particles if isinstance(config.particles, dict) else {}
+    seed = -1 if "file" in particles else particles.get("seed", config.seed)
     task = {"name": run_name(run_dir), "params": {}, "seed": seed}
     record = run_dir / "point.json"  # a sweep point: its layer depth (a chain point's config has a particle file)
     if record.is_file():

@@ -22,7 +22,7 @@ cubic lattice with every neighbour pressed; ``mixed`` and ``binary_mixed``, the 
 sets as ``mono`` and ``binary`` in a random bed at rest under gravity (about 5 closed contacts
 per particle) with the particle order scrambled, so that partner reads are random gathers: the
 realistic state of a vibrated layer; ``pattern`` and ``pattern_mixed``, 6 layers of 0.16 mm
-spheres in a 100 d (16 mm) box, 58,806 spheres: a typical pattern study (the 60k-sphere row of
+spheres in a 100 d (16 mm) box (58,806 spheres on the lattice, 59,776 in the random bed): a typical pattern study (the 60k-sphere row of
 docs/performance.md; ``--edge`` overrides the box as for the others). Their packing is built on the host before the timing (a
 random tile of about 12 d repeated across the box: 3 s mono, 18 s binary on a 2-core machine;
 cached per process, so the variants of a case reuse it).
@@ -331,6 +331,8 @@ def measure(case, edge, device, warmup, steps, variant="graph", settle=2.0e-3, c
         "build_s": built,
         "setup_and_warmup_s": setup,
         "graph": engine.uses_graph,
+        # what the graphs held at the end (a failed 16-step capture falls back to 1)
+        "steps_per_graph": getattr(engine, "steps_per_graph", 1),
         "settle_s": settle,
     }
     if pieces:

@@ -6,8 +6,9 @@ with the mid-step velocities (``kernels.forces.compute``), the second half kick 
 blow-up checks (``kick``). On CUDA the step of each mode (vibrating, settling with a given drag)
 is captured once in a graph and replayed (``steps_per_graph`` steps to a graph, and one-step
 graphs for what is left of a chunk); elsewhere, or if a one-step capture fails, it is launched
-kernel by kernel (a failed capture of several steps falls back to one-step graphs). The Integrator holds no physics state of its own: it launches on the model, state,
-contacts and neighbour list it was given.
+kernel by kernel (a failed capture of several steps falls back to one-step graphs). The
+Integrator holds no physics state of its own: it launches on the model, state, contacts and
+neighbour list it was given.
 
 A neighbour-list rebuild that does not fit its tables halts the step on the device (every later
 kernel returns at once, ``kernels.neighbors.halted``). After each chunk the Integrator looks at the
@@ -37,7 +38,7 @@ class Integrator:
     device step counter; errors: kernels.errors.ErrorFlags; dt [s]; speed_limit [m/s];
     penetration_limit [radii]; use_graph: capture steps in CUDA graphs (CUDA devices only);
     steps_per_graph: steps captured in one graph (fewer launches; a chunk's remainder replays a
-    one-step graph).
+    one-step graph; it drops to 1 if such a capture fails).
     """
 
     def __init__(self, *, model, state, contacts, neighbors, walls, box, pair_params, wall_params, gravity, clock,
@@ -61,7 +62,7 @@ class Integrator:
     def steps_per_graph(self, value):
         try:
             whole = not isinstance(value, bool) and int(value) == value and value >= 1
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             whole = False
         if not whole:
             raise ValueError(f"steps_per_graph must be a whole number >= 1, got {value!r}")
@@ -141,7 +142,9 @@ class Integrator:
             if self.uses_graph:
                 graph, ran = self._graph_for((mode, size), size, drive, damping_rate, stats)
             if graph is None and size > 1 and self.uses_graph:
+                # one-step graphs from now on, for every mode: drop the multi-step graphs of the others
                 self._steps_per_graph = 1
+                self._graphs = {key: g for key, g in self._graphs.items() if key[1] == 1}
                 self._replay(size * launches, mode, drive, damping_rate, stats)
                 continue
             if graph is None:

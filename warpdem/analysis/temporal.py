@@ -31,14 +31,15 @@ class TemporalResponse:
     repeats), "f/4" (lags 1 and 2 do not repeat, lag 4 repeats), "f" (lag 1 repeats), "none"
     otherwise or with too few snapshots. With frames ``cycles_per_frame`` cycles apart (a layer
     that lands every other cycle) the period in cycles is that many times the period in frames:
-    landings two cycles apart that invert and repeat at the next but one are "f/4".
+    landings two cycles apart that invert and repeat at the next but one are "f/4"; with
+    ``cycles_per_frame`` None (landings not a whole number of cycles apart) the label is "none".
     """
 
     lag1: float
     lag2: float
     lag4: float
     label: str
-    cycles_per_frame: int = 1
+    cycles_per_frame: int | None = 1
 
 
 def correlation(a, b) -> float:
@@ -72,14 +73,20 @@ def pattern_smoothing(fields: list[HeightField]) -> float:
 
 
 def temporal_response(fields, *, smooth: float = 0.0, periodic=(True, True),
-                      cycles_per_frame: int = 1) -> TemporalResponse:
+                      cycles_per_frame: int | None = 1) -> TemporalResponse:
     """``fields``: sequence of (ny, nx) height arrays [m], one per cycle, all at the same phase
-    (or successive landings, ``cycles_per_frame`` drive cycles apart: :func:`landing_interval`).
+    (or successive landings, ``cycles_per_frame`` drive cycles apart: :func:`landing_interval`;
+    None: no whole number, no label).
     ``smooth``: Gaussian width [cells] applied to each field first (:func:`pattern_smoothing`;
     ``periodic`` (x, y) wraps it)."""
-    if isinstance(cycles_per_frame, bool) or int(cycles_per_frame) != cycles_per_frame or cycles_per_frame < 1:
-        raise ValueError(f"cycles_per_frame must be a whole number >= 1, got {cycles_per_frame!r}")
-    cycles_per_frame = int(cycles_per_frame)
+    if cycles_per_frame is not None:
+        try:
+            whole = not isinstance(cycles_per_frame, bool) and int(cycles_per_frame) == cycles_per_frame >= 1
+        except (TypeError, ValueError, OverflowError):
+            whole = False
+        if not whole:
+            raise ValueError(f"cycles_per_frame must be a whole number >= 1 or None, got {cycles_per_frame!r}")
+        cycles_per_frame = int(cycles_per_frame)
     z = [smoothed(f, smooth, periodic) for f in fields]
 
     def lag(n):
@@ -95,18 +102,26 @@ def temporal_response(fields, *, smooth: float = 0.0, periodic=(True, True),
         frames = 4
     else:
         frames = 0
-    period = frames * cycles_per_frame  # drive cycles
+    period = frames * (cycles_per_frame or 0)  # drive cycles (0: no label)
     label = "none" if period == 0 else "f" if period == 1 else f"f/{period}"
     return TemporalResponse(lag1=c1, lag2=c2, lag4=c4, label=label, cycles_per_frame=cycles_per_frame)
 
 
-def landing_interval(cycles) -> int:
+#: How far from a whole number of cycles the landings' median spacing may be.
+INTERVAL_TOLERANCE = 0.25
+
+
+def landing_interval(cycles) -> int | None:
     """Drive cycles between successive landings, as a whole number >= 1, from the landing cycles
-    ``cycles`` (1 with fewer than two): the rounded median of half the span of each two successive
-    intervals, so that flights alternating long and short (period-doubled: 1.5 and 0.5 periods,
-    say) count as one landing a cycle, and flights of about two periods as one every two."""
-    c = np.sort(np.asarray(cycles, dtype=float))
+    ``cycles`` (non-finite ones left out; 1 with fewer than two): the median of half the span of
+    each two successive intervals, so that flights alternating long and short (period-doubled:
+    1.5 and 0.5 periods, say) count as one landing a cycle, and flights of about two periods as
+    one every two. None where that median is more than INTERVAL_TOLERANCE from a whole number
+    (flights of 1 and 2 periods in turn, say: a landing every 1.5 cycles)."""
+    c = np.sort(np.asarray(cycles, dtype=float).ravel())
+    c = c[np.isfinite(c)]
     if c.size < 2:
         return 1
-    spans = (c[2:] - c[:-2]) / 2.0 if c.size >= 3 else np.diff(c)
-    return max(1, int(np.rint(np.median(spans))))
+    spacing = float(np.median((c[2:] - c[:-2]) / 2.0 if c.size >= 3 else np.diff(c)))
+    whole = max(1, int(round(spacing)))
+    return whole if abs(spacing - whole) <= INTERVAL_TOLERANCE else None

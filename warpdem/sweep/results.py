@@ -35,7 +35,7 @@ COLUMNS = [
     ("layer_depth", "m", "h = sum N_i d_i"),
     ("label", "-", "most frequent symmetry label over the analysed landings (docs/analysis.md); no_landing"),
     ("landings", "1", "landings analysed"),
-    ("temporal", "-", "most frequent temporal response over the snapshot phases (f, f/2, f/4; none if no other)"),
+    ("temporal", "-", "most frequent temporal response over the snapshot phases (f, f/2, f/4, f/8; none if no other)"),
     ("wavelength", "m", "median over the landings"),
     ("amplitude", "m", "median surface peak-to-valley over the landings"),
     ("collision_frequency_peak", "1/s", "pair-collision frequency peak per cycle (cycle_peak; statistics runs)"),
@@ -312,7 +312,7 @@ def plot_pattern_map(agg, path):
         label = r["label"] or "failed"
         marker, colour = MARKERS.get(label, ("$?$", "k")) if label != "failed" else ("$!$", "tab:orange")
         temporal = r.get("temporal") or ""
-        face = colour if temporal in ("f/2", "f/4") else "none"
+        face = colour if temporal.startswith("f/") else "none"  # any subharmonic response: filled
         style = ({"c": colour} if marker in ("x", "|") or marker.startswith("$")  # unfilled markers
                  else {"edgecolors": colour, "facecolors": face})
         ax.scatter([x], [y], marker=marker, s=60, label=label if label not in shown else None, zorder=3, **style)
