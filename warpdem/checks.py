@@ -57,6 +57,15 @@ def integer(value, path, minimum=0, maximum=2**31 - 1):
     return value
 
 
+def whole_number(value, minimum=1) -> bool:
+    """Whether ``value`` is a number with a whole value >= ``minimum`` (2 and 2.0, not True, "2",
+    2.5 or inf): the test of run-time counts such as steps per graph."""
+    try:
+        return not isinstance(value, (bool, str)) and int(value) == value >= minimum
+    except (TypeError, ValueError, OverflowError):
+        return False
+
+
 def boolean(value, path):
     if not isinstance(value, bool):
         raise ConfigError(f"'{path}' must be true or false, got {show(value)}")

@@ -23,6 +23,7 @@ import logging
 
 import warp as wp
 
+from .checks import whole_number
 from .kernels import forces as kf
 from .kernels import integrate as ki
 
@@ -60,11 +61,7 @@ class Integrator:
 
     @steps_per_graph.setter
     def steps_per_graph(self, value):
-        try:
-            whole = not isinstance(value, bool) and int(value) == value and value >= 1
-        except (TypeError, ValueError, OverflowError):
-            whole = False
-        if not whole:
+        if not whole_number(value):
             raise ValueError(f"steps_per_graph must be a whole number >= 1, got {value!r}")
         self._steps_per_graph = int(value)
         self.drop_graphs()

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
+from ..checks import whole_number
 from .heightfield import HeightField
 from .pattern import NODE_SMOOTH
 from .spectrum import radial_spectrum
@@ -80,11 +81,7 @@ def temporal_response(fields, *, smooth: float = 0.0, periodic=(True, True),
     ``smooth``: Gaussian width [cells] applied to each field first (:func:`pattern_smoothing`;
     ``periodic`` (x, y) wraps it)."""
     if cycles_per_frame is not None:
-        try:
-            whole = not isinstance(cycles_per_frame, bool) and int(cycles_per_frame) == cycles_per_frame >= 1
-        except (TypeError, ValueError, OverflowError):
-            whole = False
-        if not whole:
+        if not whole_number(cycles_per_frame):
             raise ValueError(f"cycles_per_frame must be a whole number >= 1 or None, got {cycles_per_frame!r}")
         cycles_per_frame = int(cycles_per_frame)
     z = [smoothed(f, smooth, periodic) for f in fields]
