@@ -1,5 +1,7 @@
 """Driver: run folder, H5MD layout, landing snapshots, resume after a kill, CLI errors."""
 
+import dataclasses
+import math
 import os
 import signal
 import subprocess
@@ -299,6 +301,25 @@ def test_local_order_tool_reads_a_run_folder(finished_run, tmp_path):
     assert 0.0 <= float(row["coherence"]) <= 1.0 and 0.0 < float(row["band_fraction"]) <= 1.0
     assert row["verdict"] in ("ridges", "hexagonal", "as its spectrum")
     assert (tmp_path / "o.png").stat().st_size > 0 and (tmp_path / "c.png").stat().st_size > 0
+
+
+def test_local_order_tool_skips_fields_without_a_resolved_pattern(finished_run, tmp_path, monkeypatch):
+    """A layer without a pattern peaks at the grain scale: the tool skips and counts such fields
+    (it stopped with a ValueError) and reads the run ``none``."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+    import local_order as tool
+
+    from warpdem.analysis.spectrum import radial_spectrum
+
+    def grain_scale(field):
+        return dataclasses.replace(radial_spectrum(field), wavelength=2.0 * max(field.spacing))
+
+    monkeypatch.setattr(tool, "radial_spectrum", grain_scale)
+    row, example, series = tool.measure(finished_run, 0.0, draws=3)
+    landings = int(np.count_nonzero(h5py.File(finished_run / "trajectory.h5md")["observables/frame_kind/value"][()] == 1))
+    assert row["unresolved_fields"] == landings > 0
+    assert row["fields"] == 0 and row["verdict"] == "none" and example is None and series == []
+    assert math.isnan(row["wavelength_mm"])
 
 
 def test_runs_table_reads_a_run_folder(finished_run, tmp_path):

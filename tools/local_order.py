@@ -8,7 +8,9 @@ For each landing frame from cycle C on (``RUN_DIR@C``; else ``--from-cycle``), o
 (``warpdem.analysis.heightfield.height_field``, one cell per largest diameter, as ``warpdem
 analyze``), its spectral wavelength, and ``warpdem.analysis.local_order.field_order`` against 8
 phase-randomised surrogates: the median structure-tensor coherence, its ratio to the surrogates',
-the triad skewness and its size in the surrogates' standard deviations (z).
+the triad skewness and its size in the surrogates' standard deviations (z). A field whose
+spectral peak is under ``MIN_WAVELENGTH_CELLS`` grid cells (a layer without a pattern peaks at the
+grain scale) is skipped and counted in ``unresolved_fields``; a run with none left reads ``none``.
 
 One row per run, medians over its fields: wavelength, coherence (and IQR), surrogate coherence,
 ratio, |skewness|, |z|, the share of fields with |z| >= 3, the share of consecutive fields whose
@@ -31,13 +33,13 @@ from pathlib import Path
 import numpy as np
 from warpdem.analysis.heightfield import height_field
 from warpdem.analysis.local_order import (HEXAGONAL_Z, alternating_mean, band_passed, field_order, local_order,
-                                          triad_angles, verdict)
+                                          resolves, triad_angles, verdict)
 from warpdem.analysis.run import check_from_cycle, from_cycle_on, run_argument, run_name
 from warpdem.analysis.spectrum import radial_spectrum
 from warpdem.config import load_config
 from warpdem.h5md import Trajectory
 
-COLUMNS = ["run", "gamma", "frequency_hz", "from_cycle", "stack", "fields", "wavelength_mm", "coherence",
+COLUMNS = ["run", "gamma", "frequency_hz", "from_cycle", "stack", "fields", "unresolved_fields", "wavelength_mm", "coherence",
            "coherence_p25", "coherence_p75", "surrogate_coherence", "ratio", "skewness_abs", "skewness_z_abs",
            "share_z_over_3", "sign_alternation", "band_fraction", "triad_share", "verdict"]
 
@@ -59,13 +61,16 @@ def measure(run_dir: Path, from_cycle: float, draws: int = 8, stack: int = 1, al
     cycles = np.asarray(traj.time, dtype=float) * vibration.frequency
     landing = np.asarray(traj.kind) == 1
     frames = np.flatnonzero(landing if all_cycles else landing & from_cycle_on(cycles, from_cycle))
-    measured, series, shares, last = [], [], [], None
+    measured, series, shares, last, unresolved = [], [], [], None, []
     for group in range(0, len(frames) - stack + 1, stack):
         ks = frames[group:group + stack]
         field = alternating_mean(height_field(np.asarray(traj.positions[j], dtype=float), d, lengths, resolution,
                                               periodic=periodic) for j in ks)
         wavelength = radial_spectrum(field).wavelength
         if not np.isfinite(wavelength):
+            continue
+        if not resolves(field, wavelength):  # a grain-scale peak: no pattern to measure
+            unresolved.append(float(cycles[ks[-1]]))
             continue
         measured.append(field_order(field, wavelength, draws=draws, seed=int(ks[-1])))
         shares.append(np.sign(measured[-1].skewness) * triad_angles(field, wavelength)[1].sum())
@@ -79,8 +84,9 @@ def measure(run_dir: Path, from_cycle: float, draws: int = 8, stack: int = 1, al
     measured = [m for m, keep in zip(measured, settled) if keep]
     shares = [t for t, keep in zip(shares, settled) if keep]
     row["fields"] = len(measured)
+    row["unresolved_fields"] = int(np.count_nonzero(from_cycle_on(unresolved, from_cycle))) if unresolved else 0
     if not measured:
-        return {**row, **{k: math.nan for k in COLUMNS[6:-1]}, "verdict": "none"}, None, series
+        return {**row, **{k: math.nan for k in COLUMNS[7:-1]}, "verdict": "none"}, None, series
     col = {name: np.array([getattr(m, name) for m in measured]) for name in
            ("wavelength", "coherence", "surrogate_coherence", "ratio", "skewness", "skewness_z", "band_fraction")}
     signs = np.sign(col["skewness"])
@@ -182,7 +188,7 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     runs = [run_argument(r, args.from_cycle) for r in args.runs]
     rows, examples, histories = [], [], []
-    print(f"{'run':30s} {'Gamma':>5s} {'f [Hz]':>7s} {'fields':>6s} {'lambda':>6s} {'coherence (IQR)':>17s} "
+    print(f"{'run':30s} {'Gamma':>5s} {'f [Hz]':>7s} {'fields':>6s} {'unres.':>6s} {'lambda':>6s} {'coherence (IQR)':>17s} "
           f"{'surr.':>5s} {'ratio':>5s} {'|skew|':>6s} {'|z|':>5s} {'z>3':>4s} {'alt.':>4s} {'band':>4s} {'triad':>5s}  verdict")
     for run, cycle in runs:
         row, example, series = measure(run, cycle, args.draws, args.stack, all_cycles=args.cycles is not None)
@@ -191,6 +197,7 @@ def main(argv=None) -> int:
         if example is not None:
             examples.append((row, example))
         print(f"{row['run'][-30:]:30s} {row['gamma']:5.2f} {row['frequency_hz']:7.2f} {row['fields']:6d} "
+              f"{row['unresolved_fields']:6d} "
               f"{row['wavelength_mm']:6.3f} {row['coherence']:5.3f} ({row['coherence_p25']:.2f}-{row['coherence_p75']:.2f}) "
               f"{row['surrogate_coherence']:5.3f} {row['ratio']:5.2f} {row['skewness_abs']:6.3f} "
               f"{row['skewness_z_abs']:5.2f} {row['share_z_over_3']:4.2f} {row['sign_alternation']:4.2f} "

@@ -33,6 +33,8 @@ from .spectrum import detrended
 WINDOW_WAVELENGTHS = 1.0
 #: Relative width (standard deviation / k0) of the Gaussian band-pass around the wavenumber.
 BAND = 0.35
+#: The shortest wavelength measured, in grid cells of the height field.
+MIN_WAVELENGTH_CELLS = 4
 #: Verdict thresholds; the numbers are from ``tools/local_order_calibration.py`` (boxes of 5
 #: wavelengths, 80 x 80 cells; docs/analysis.md "Local order"). Ridges from this median coherence:
 #: Swift-Hohenberg stripes and labyrinths 0.52-1.0 with up to 4x their rms in white noise; random
@@ -122,13 +124,21 @@ def _interior(field: HeightField, shape, wavelength: float, window: float) -> tu
     return slice(my, shape[0] - my), slice(mx, shape[1] - mx)
 
 
+def resolves(field: HeightField, wavelength: float) -> bool:
+    """Whether ``field``'s grid resolves ``wavelength`` [m]: finite, positive and at least
+    ``MIN_WAVELENGTH_CELLS`` grid cells long. A field without a pattern can peak at the grain
+    scale, under that; tools skip (and count) such fields instead of measuring them."""
+    return bool(np.isfinite(wavelength) and wavelength >= MIN_WAVELENGTH_CELLS * max(field.spacing))
+
+
 def _check(wavelength: float, window: float, band: float, field: HeightField):
     if not np.all(np.isfinite(field.z)):
         raise ValueError(f"the height field has {int(np.count_nonzero(~np.isfinite(field.z)))} non-finite values")
     if not np.isfinite(wavelength) or wavelength <= 0:
         raise ValueError(f"wavelength must be a positive length [m], got {wavelength!r}")
-    if wavelength < 4 * max(field.spacing):
-        raise ValueError(f"wavelength {wavelength:.3g} m is under 4 grid cells ({max(field.spacing):.3g} m each)")
+    if not resolves(field, wavelength):
+        raise ValueError(f"wavelength {wavelength:.3g} m is under {MIN_WAVELENGTH_CELLS} grid cells "
+                         f"({max(field.spacing):.3g} m each)")
     if not (window > 0 and band > 0):
         raise ValueError(f"window and band must be positive, got {window!r} and {band!r}")
 
