@@ -144,6 +144,29 @@ def test_landings_every_other_cycle_that_invert_are_an_f4_response():
     assert response["lag1"] < -0.8 and response["lag2"] > 0.8
 
 
+@pytest.mark.parametrize("spacing, label", [(1, "f/2"), (2, "f/4")])
+def test_landing_correlation_tool_labels_in_drive_cycles(tmp_path, capsys, spacing, label):
+    """tools/landing_correlation.py on exported height fields (tools/export_heightfields.py's
+    layout): stripes inverting at each landing read f/2 when the landings are one cycle apart and
+    f/4 when they are two (it counted in landings, so read f/2 for both)."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+    from landing_correlation import main
+
+    n, frequency = 64, 40.0
+    rng = np.random.default_rng(3)
+    z = np.array([3 * D + 0.6 * D * pattern("stripes", n, 8) * (-1) ** c + 0.05 * D * rng.normal(size=(n, n))
+                  for c in range(10)])
+    path = tmp_path / "hf.npz"
+    np.savez(path, z_robust=z, kind=np.ones(len(z), int), time=(spacing * np.arange(len(z)) + 0.7) / frequency,
+             lengths=np.array([n * D, n * D]), periodic=np.array([True, True]), diameter=D, frequency=frequency)
+    main([str(path)])
+    out = capsys.readouterr().out
+    assert f"({label}; landings {spacing} cycles apart" in out, out
+
+
 def test_from_cycle_takes_the_summary_over_the_settled_pattern_and_keeps_every_row():
     """Six landings of the start's square lattice (16 waves across), then six of an f/2 stripe
     pattern (8 waves): from cycle 6 on, the summary sees only the stripes, their wavelength and

@@ -25,7 +25,7 @@ import numpy as np
 from warpdem.analysis.heightfield import height_field
 from warpdem.analysis.run import analyze_run
 from warpdem.analysis.spectrum import radial_spectrum
-from warpdem.analysis.temporal import pattern_smoothing, temporal_response
+from warpdem.analysis.temporal import landing_interval, pattern_smoothing, temporal_response
 from warpdem.h5md import Trajectory
 
 
@@ -46,9 +46,10 @@ def calibrate(run_dir: Path, from_cycle: float) -> dict:
                   for k in frames]
     finally:
         traj.close()
-    raw = temporal_response([f.z for f in fields])
+    cycles_per_frame = landing_interval([float(r["cycle [1]"]) for r in rows])
+    raw = temporal_response([f.z for f in fields], cycles_per_frame=cycles_per_frame)
     sigma = pattern_smoothing(fields)
-    smooth = temporal_response([f.z for f in fields], smooth=sigma, periodic=periodic)
+    smooth = temporal_response([f.z for f in fields], smooth=sigma, periodic=periodic, cycles_per_frame=cycles_per_frame)
     peaks = [w for w in (radial_spectrum(f).wavelength for f in fields) if np.isfinite(w)]
     wavelength = float(np.median(peaks)) if peaks else math.nan
 
@@ -63,7 +64,7 @@ def calibrate(run_dir: Path, from_cycle: float) -> dict:
         "wavelength_d": wavelength / float(d.max()), "wavelengths_across": min(lengths) / wavelength,
         "raw_lag1": raw.lag1, "raw_lag2": raw.lag2, "raw_label": raw.label,
         "smoothed_lag1": smooth.lag1, "smoothed_lag2": smooth.lag2, "smoothed_label": smooth.label,
-        "smoothing_cells": sigma,
+        "smoothing_cells": sigma, "cycles_per_frame": cycles_per_frame,
     }
 
 

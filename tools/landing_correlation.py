@@ -8,7 +8,9 @@ Reads the height fields of ``tools/export_heightfields.py`` (robust surface), ke
 does (``pattern_smoothing``: a Gaussian of 1/8 of the spectral-peak wavelength; ``--raw``: none):
 the median normalised correlation of the mean-removed surface with the one 1, 2 and 4 landings
 later (an f/2 pattern gives about -1 and +1, a pattern in step with the drive +1 and +1, no
-pattern about 0 and 0) and its label; also the surface rms in largest diameters.
+pattern about 0 and 0) and its label in drive cycles (the landings' spacing from their times,
+``landing_interval``: a layer that lands every other cycle and inverts reads f/4); also the
+surface rms in largest diameters.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import argparse
 
 import numpy as np
 
-from warpdem.analysis import temporal_response
+from warpdem.analysis import landing_interval, temporal_response
 from warpdem.analysis.heightfield import HeightField
 from warpdem.analysis.temporal import pattern_smoothing
 
@@ -29,14 +31,16 @@ def main(argv=None):
     parser.add_argument("--raw", action="store_true", help="correlate the fields unsmoothed")
     args = parser.parse_args(argv)
     data = np.load(args.heightfields)
-    z = np.asarray(data["z_robust"][data["kind"] == 1], dtype=float)[-args.last:]
+    landing = data["kind"] == 1
+    z = np.asarray(data["z_robust"][landing], dtype=float)[-args.last:]
+    cycles_per_frame = landing_interval(np.asarray(data["time"][landing], float)[-args.last:] * float(data["frequency"]))
     periodic = tuple(bool(p) for p in data["periodic"])
     fields = [HeightField.from_array(f, tuple(data["lengths"]), periodic) for f in z]
     sigma = 0.0 if args.raw else pattern_smoothing(fields)
-    r = temporal_response(list(z), smooth=sigma, periodic=periodic)
+    r = temporal_response(list(z), smooth=sigma, periodic=periodic, cycles_per_frame=cycles_per_frame)
     rms = float((z - z.mean(axis=(1, 2), keepdims=True)).std(axis=(1, 2)).mean())
     print(f"last {len(z)} landings: correlation lag 1 {r.lag1:+.3f}, lag 2 {r.lag2:+.3f}, lag 4 {r.lag4:+.3f} "
-          f"({r.label}; smoothed over {sigma:.2f} cells); surface rms {rms / float(data['diameter']):.3f} d")
+          f"({r.label}; landings {cycles_per_frame} cycles apart; smoothed over {sigma:.2f} cells); surface rms {rms / float(data['diameter']):.3f} d")
 
 
 if __name__ == "__main__":
