@@ -346,6 +346,35 @@ def test_changed_analysis_settings_reanalyse_a_finished_point_without_running_it
     assert read_record(folder)["analysis"]["from_cycle"] == 0.05
 
 
+def test_a_point_analysed_by_an_older_analysis_revision_is_analysed_again_not_run(tmp_path, monkeypatch):
+    """An analysis fix raises warpdem.analysis.revision.REVISION: the same sweep command then
+    re-analyses the finished point (its run untouched) once, and skips it after that."""
+    import warpdem.analysis.revision as revision
+
+    spec = load_sweep(sweep_file(tmp_path, name="revision", axes={"vibration.gamma": [2.0]}, repeats=None,
+                                 points=None, analysis={"frames": "landing", "from_cycle": 0.0}))
+    out = tmp_path / "out"
+    assert run_sweep(spec, out, device="cpu", quiet=True).finished == 1
+    folder = out / "points" / "gamma-2"
+    record = read_record(folder)
+    assert record["analysis_revision"] == revision.REVISION and "reanalysed_at" not in record
+    run_bytes = {name: (folder / name).read_bytes() for name in ("trajectory.h5md", "config.yaml", "checkpoint.npz")}
+    assert run_sweep(spec, out, device="cpu", quiet=True).skipped == 1
+
+    monkeypatch.setattr(revision, "REVISION", revision.REVISION + 1)
+    again = run_sweep(spec, out, device="cpu", quiet=True)
+    record = read_record(folder)
+    assert again.skipped == 0 and again.finished == 1
+    assert record["analysis_revision"] == revision.REVISION and "reanalysed_at" in record
+    assert {name: (folder / name).read_bytes() for name in run_bytes} == run_bytes  # not run again
+    assert run_sweep(spec, out, device="cpu", quiet=True).skipped == 1
+    # a record from before revisions were kept counts as revision 1
+    monkeypatch.undo()
+    record.pop("analysis_revision")
+    write_record(folder, record)
+    assert run_sweep(spec, out, device="cpu", quiet=True).skipped == (1 if revision.REVISION == 1 else 0)
+
+
 def test_a_failing_reanalysis_keeps_the_point_finished_with_its_earlier_row(tmp_path, monkeypatch):
     import warpdem.analysis.run as analysis_run
 

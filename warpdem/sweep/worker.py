@@ -114,8 +114,11 @@ def _ran(record, task) -> bool:
 
 
 def _analysed_as(record, task) -> bool:
-    """Whether ``record``'s row was made with the task's analysis settings."""
-    return record.get("analysis") == analysis_settings(task)
+    """Whether ``record``'s row was made with the task's analysis settings and the current analysis
+    revision (``warpdem.analysis.revision``; records without one are revision 1)."""
+    from ..analysis.revision import REVISION
+
+    return record.get("analysis") == analysis_settings(task) and record.get("analysis_revision", 1) == REVISION
 
 
 def _reanalyse(task, folder, record):
@@ -123,6 +126,7 @@ def _reanalyse(task, folder, record):
 
     If the new analysis fails, the point stays finished with its earlier row and settings, and
     ``reanalysis_error`` says why (the next rerun tries again)."""
+    from ..analysis.revision import REVISION
     from ..analysis.run import analyze_run
     from ..config import SimulationConfig
     from .results import point_row
@@ -137,7 +141,7 @@ def _reanalyse(task, folder, record):
         return record
     row["wall_time"] = record.get("wall_time", row["wall_time"])
     record = {k: v for k, v in record.items() if k != "reanalysis_error"}
-    record.update(row=row, analysis=settings, reanalysed_at=_now())
+    record.update(row=row, analysis=settings, analysis_revision=REVISION, reanalysed_at=_now())
     write_record(folder, record)
     return record
 
@@ -188,6 +192,7 @@ def _attempts(task, folder, previous):
                 continuation = _continue(task, folder, mapping, previous, continuation)
             config = SimulationConfig.from_mapping(mapping)
             device, resumed = _run_folder(folder, config, task.get("device"))
+            from ..analysis.revision import REVISION
             from ..analysis.run import analyze_run
 
             analyze_run(folder, **analysis_settings(task))
@@ -199,6 +204,7 @@ def _attempts(task, folder, previous):
             record = {"name": task["name"], "status": "finished", "point_hash": task["key"], "attempts": attempt,
                       "resumed": resumed, "errors": errors, "wall_time": total, "started_at": started,
                       "finished_at": _now(), "params": task.get("params"), "row": row, "analysis": analysis_settings(task),
+                      "analysis_revision": REVISION,
                       "continuation": continuation,
                       "provenance": _safe_provenance(task, config, device)}
             write_record(folder, record)
