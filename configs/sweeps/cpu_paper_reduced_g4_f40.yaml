@@ -1,0 +1,29 @@
+# Issue 15 part 4, reduced to fit a CPU: the paper's mono, binary and ternary layers at Gamma 4,
+# 40 Hz (configs/paper_*_g4_f40.yaml: same grains, layer recipes, restitution and friction) in a
+# periodic 4 x 4 mm cell (25 large diameters, not the paper's walled 2 x 2 cm), with the soft
+# spring of the CPU studies (E = 1e6 Pa, dt = t_c/20) and statistics on, for 10 cycles: the
+# collision-frequency and dissipated-power peaks relative to mono (the paper's Figs. 22-24) and
+# the segregation profiles. The cell holds about one hexagon wavelength, so it says nothing about
+# patterns. About 4 min (mono) and 20 min (binary, ternary) on one CPU core.
+# Results: docs/validation.md section 4.
+#   warpdem sweep configs/sweeps/cpu_paper_reduced_g4_f40.yaml --workers 2 --out SWEEP
+name: cpu_paper_reduced_g4_f40
+base: ../paper_mono_g4_f40.yaml
+set:
+  container.size: [0.004, 0.004, 0.02]
+  container.periodic: [true, true]
+  container.lid: false
+  materials.particle.youngs_modulus: 1.0e+6
+  time.dt_fraction: 0.05
+  time.cycles: 10
+  output.checkpoint_every_cycles: 2
+points:
+  - {folder: mono, particles.layers: [{diameter: 1.6e-4, count: 7, species: 0}]}
+  - {folder: binary, particles.layers: [{diameter: 1.6e-4, count: 5, species: 0},
+                                        {diameter: 8.0e-5, count: 4, species: 1}]}
+  - {folder: ternary, particles.layers: [{diameter: 1.6e-4, count: 3, species: 0},
+                                         {diameter: 1.2e-4, count: 3, species: 2},
+                                         {diameter: 8.0e-5, count: 3, species: 1}]}
+retries: 1
+device: cpu
+analysis: {frames: landing, from_cycle: 4}
