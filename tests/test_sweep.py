@@ -608,6 +608,7 @@ def test_cycle_peak_skips_the_first_cycle_and_takes_the_median_of_the_cycles_pea
     v[-1] = 50.0                               # the partial last cycle is left out
     assert cycle_peak(t, v, f) == 4.0
     assert cycle_peak(t[:80], v[:80], f) == 100.0  # under two whole cycles after the first: the largest sample
+    assert cycle_peak(t, v, f, first=2) == 4.5  # cycles 2 and 3 only
     assert temporal_majority({"0.0": {"label": "none"}, "0.5": {"label": "none"}, "0.75": {"label": "f/2"}}) == "f/2"
     assert temporal_majority({"0.0": {"label": "none"}}) == "none" and temporal_majority({}) == "none"
 

@@ -117,21 +117,31 @@ def as_float(x) -> float:
     return math.nan if x is None else float(x)
 
 
-def cycle_peak(time, values, frequency) -> float:
-    """Typical peak of a series: the median over the cycles after the first of each cycle's largest sample.
+def cycle_peak(time, values, frequency, first: int = 1) -> float:
+    """Typical peak of a series (samples at ``time`` [s]): the median over the whole drive cycles
+    from cycle ``first`` on of each cycle's largest sample.
 
-    The first cycle holds the lattice's initial drop onto the floor. Runs with fewer than two
-    whole cycles after it (and runs at rest) give the largest sample of the whole run.
+    The first cycle (cycle 0) holds the lattice's initial drop onto the floor. Runs with fewer than
+    two whole cycles from ``first`` on (and runs at rest) give the largest sample of the whole run.
     """
-    t, v = np.asarray(time, float), np.asarray(values, float)
+    v = np.asarray(values, float)
     if not len(v):
         return math.nan
     if frequency > 0:
-        cycle = np.floor(t * frequency + 1e-9).astype(int)
-        whole = [c for c in range(1, int(cycle.max())) if np.any(cycle == c)]  # the last one may be partial
-        if len(whole) >= 2:
-            return float(np.median([v[cycle == c].max() for c in whole]))
+        maxima = cycle_maxima(time, v, frequency, first)
+        if len(maxima) >= 2:
+            return float(np.median(maxima))
     return float(v.max())
+
+
+def cycle_maxima(time, values, frequency, first: int = 1) -> np.ndarray:
+    """Each whole drive cycle's largest sample (samples at ``time`` [s], drive ``frequency`` [Hz]),
+    cycles ``first`` on; the last cycle, which may be partial, is left out."""
+    t, v = np.asarray(time, float), np.asarray(values, float)
+    if not len(v):
+        return np.zeros(0)
+    cycle = np.floor(t * frequency + 1e-9).astype(int)
+    return np.array([v[cycle == c].max() for c in range(int(first), int(cycle.max())) if np.any(cycle == c)])
 
 
 def temporal_label(summary: dict) -> str:
