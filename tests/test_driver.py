@@ -320,6 +320,19 @@ def test_local_order_tool_skips_fields_without_a_resolved_pattern(finished_run, 
     assert row["unresolved_fields"] == landings > 0
     assert row["fields"] == 0 and row["verdict"] == "none" and example is None and series == []
     assert math.isnan(row["wavelength_mm"])
+    # every other field unresolved: the rest are measured, and no sign alternation is counted
+    # across a skipped landing
+    calls = []
+
+    def every_other(field):
+        calls.append(None)
+        result = radial_spectrum(field)
+        return result if len(calls) % 2 else dataclasses.replace(result, wavelength=float("nan"))
+
+    monkeypatch.setattr(tool, "radial_spectrum", every_other)
+    row, _, _ = tool.measure(finished_run, 0.0, draws=3)
+    assert row["unresolved_fields"] == landings // 2 and row["fields"] == landings - landings // 2
+    assert math.isnan(row["sign_alternation"])
 
 
 def test_runs_table_reads_a_run_folder(finished_run, tmp_path):

@@ -152,6 +152,15 @@ def test_bad_arguments_say_what_is_wrong():
     assert verdict(float("nan"), 1.0, 0.0, 0.0) == "none"
 
 
+def test_resolves_takes_wavelengths_of_four_grid_cells_and_more():
+    from warpdem.analysis.local_order import MIN_WAVELENGTH_CELLS, resolves
+
+    field = _field(random_ring(0, n=64))  # 1 m cells
+    assert resolves(field, MIN_WAVELENGTH_CELLS * 1.0) and resolves(field, 16.0)
+    assert not resolves(field, MIN_WAVELENGTH_CELLS * 1.0 - 1e-9)
+    assert not any(resolves(field, w) for w in (float("nan"), float("inf"), -8.0))
+
+
 def test_run_arguments_and_names(tmp_path):
     assert run_argument("a/b@12.5", 10.0) == (tmp_path.__class__("a/b"), 12.5)
     assert run_argument("a/b", 10.0)[1] == 10.0

@@ -10,7 +10,6 @@ import pytest
 
 from warpdem.cli import main
 from warpdem.h5md import Trajectory
-from warpdem.sweep.results import cycle_maxima
 
 from util import D, quick_mapping, write_config
 
@@ -20,15 +19,17 @@ import paper_statistics  # noqa: E402
 
 @pytest.fixture(scope="module")
 def layers(tmp_path_factory):
-    """A mono layer (2 x 81 spheres of 0.16 mm) and a stratified binary one (81 large spheres
-    under 2 x 361 of half the size) in the quickstart cell, soft (E = 1e6 Pa), 2.1 cycles at
-    Gamma 2.5, 400 Hz, with statistics."""
+    """A mono layer (2 x 81 spheres of 0.16 mm) and a stratified ternary one (the paper's order
+    and species ids: 81 spheres of 0.16 mm, species 0, under 169 of 0.12 mm, species 2, under 361
+    of 0.08 mm, species 1) in the quickstart cell, soft (E = 1e6 Pa), 3.1 cycles at Gamma 2.5,
+    400 Hz, with statistics."""
     tmp = tmp_path_factory.mktemp("paper_statistics")
     runs = {}
     for name, recipe in (("mono", [{"diameter": D, "count": 2, "species": 0}]),
-                         ("binary", [{"diameter": D, "count": 1, "species": 0},
-                                     {"diameter": D / 2, "count": 2, "species": 1}])):
-        m = quick_mapping(2, cycles=2.1, name=name, observables_per_cycle=64, checkpoint_every_cycles=1.0)
+                         ("ternary", [{"diameter": D, "count": 1, "species": 0},
+                                      {"diameter": 0.75 * D, "count": 1, "species": 2},
+                                      {"diameter": D / 2, "count": 1, "species": 1}])):
+        m = quick_mapping(2, cycles=3.1, name=name, observables_per_cycle=64, checkpoint_every_cycles=1.0)
         m["particles"]["layers"] = recipe
         m["statistics"] = True
         m.setdefault("materials", {})["particle"] = {"density": 8770.0, "youngs_modulus": 1.0e6, "poisson_ratio": 0.3}
@@ -39,28 +40,33 @@ def layers(tmp_path_factory):
 
 def test_peaks_deltas_and_species_heights(layers, tmp_path):
     out = tmp_path / "peaks.csv"
-    assert paper_statistics.main([str(layers["mono"]), str(layers["binary"]), "--from-cycle", "0", "--csv", str(out),
+    assert paper_statistics.main([str(layers["mono"]), str(layers["ternary"]), "--from-cycle", "0", "--csv", str(out),
                                   "--png", str(tmp_path / "p.png")]) == 0
-    mono, binary = list(csv.DictReader(out.open()))
-    assert int(mono["particles"]) == 162 and int(binary["particles"]) == 81 + 2 * 361
+    mono, ternary = list(csv.DictReader(out.open()))
+    assert int(mono["particles"]) == 162 and int(ternary["particles"]) == 81 + 169 + 361
     assert float(mono["collision_delta_pct"]) == 0.0 and float(mono["power_delta_pct"]) == 0.0
-    for row, run in ((mono, layers["mono"]), (binary, layers["binary"])):
+    for row, run in ((mono, layers["mono"]), (ternary, layers["ternary"])):
         with Trajectory(run) as traj:
             _, t, v, _ = traj.observable("statistics/pair_collision_frequency")
-        maxima = cycle_maxima(t, v, 400.0, 0)
-        assert len(maxima) == int(row["cycles"]) == 2
+        # cycles 1 and 2 are whole and counted (--from-cycle 0 still leaves out cycle 0, the drop; 3 is partial)
+        cycle = np.floor(t * 400.0 + 1e-9)
+        maxima = [v[cycle == c].max() for c in (1, 2)]
+        assert int(row["cycles"]) == 2
         peak = float(row["collision_peak_per_s"])
-        assert peak == pytest.approx(np.median(maxima), rel=1e-5)
-        assert float(row["collision_peak_min"]) <= peak <= float(row["collision_peak_max"])
+        assert peak == pytest.approx(np.median(maxima), rel=1e-5) and peak > 0
+        assert float(row["collision_peak_min"]) == pytest.approx(min(maxima), rel=1e-5)
         assert float(row["collision_peak_per_particle_per_s"]) == pytest.approx(peak / int(row["particles"]), rel=1e-5)
         assert float(row["power_peak_w"]) > 0
-    delta = 100 * (float(binary["collision_peak_per_s"]) / float(mono["collision_peak_per_s"]) - 1)
-    assert float(binary["collision_delta_pct"]) == pytest.approx(delta, abs=1e-3)
-    # the binary layer starts stratified, small grains on top: after two cycles they are still
-    # higher on average, and the mixing index is well short of a random mixture's 1
-    heights = dict(item.split(":") for item in binary["com_height_mm_by_species"].split())
-    assert float(heights["1"]) > float(heights["0"]) > 0
-    assert -0.1 < float(binary["lacey_index"]) < 0.8
+    delta = 100 * (float(ternary["collision_delta_pct"]) / 100 + 1) * float(mono["collision_peak_per_s"])
+    assert delta == pytest.approx(float(ternary["collision_peak_per_s"]) * 100, rel=1e-4)
+    # species by diameter, whatever their ids; the layer starts stratified, the smaller grains
+    # higher: after three cycles their mean heights still rank by size, and it is far from mixed
+    sizes = {k: float(v) for k, v in (item.split(":") for item in ternary["species_mm"].split())}
+    assert sizes == pytest.approx({"0": 0.16, "1": 0.08, "2": 0.12})
+    heights = {k: float(v) for k, v in (item.split(":") for item in ternary["com_height_mm_by_species"].split())}
+    assert heights["1"] > heights["2"] > heights["0"] > 0
+    assert -0.1 < float(ternary["lacey_index"]) < 0.8
+    assert float(ternary["last_landing_cycle"]) > 1.0
     assert (tmp_path / "p.png").stat().st_size > 0
 
 

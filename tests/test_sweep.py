@@ -372,7 +372,7 @@ def test_a_point_analysed_by_an_older_analysis_revision_is_analysed_again_not_ru
     monkeypatch.undo()
     record.pop("analysis_revision")
     write_record(folder, record)
-    assert run_sweep(spec, out, device="cpu", quiet=True).skipped == (1 if revision.REVISION == 1 else 0)
+    assert revision.REVISION > 1 and run_sweep(spec, out, device="cpu", quiet=True).skipped == 0
 
 
 def test_a_failing_reanalysis_keeps_the_point_finished_with_its_earlier_row(tmp_path, monkeypatch):
@@ -609,6 +609,8 @@ def test_cycle_peak_skips_the_first_cycle_and_takes_the_median_of_the_cycles_pea
     assert cycle_peak(t, v, f) == 4.0
     assert cycle_peak(t[:80], v[:80], f) == 100.0  # under two whole cycles after the first: the largest sample
     assert cycle_peak(t, v, f, first=2) == 4.5  # cycles 2 and 3 only
+    from warpdem.sweep.results import peak_cycles_from
+    assert [peak_cycles_from(c) for c in (0.0, 0.5, 1.0, 4.0, 4.2)] == [1, 1, 1, 4, 5]
     assert temporal_majority({"0.0": {"label": "none"}, "0.5": {"label": "none"}, "0.75": {"label": "f/2"}}) == "f/2"
     assert temporal_majority({"0.0": {"label": "none"}}) == "none" and temporal_majority({}) == "none"
 

@@ -7,7 +7,9 @@ landings from ``--from-cycle`` on (after the transient), and prints one line: la
 counts, medians of Q2 / Q4 / Q6, the significance (above 1: a pattern) and the spectral-peak
 wavelength [in grain diameters and across the box], and the landing-to-landing temporal response
 twice: on the raw top surface and smoothed to the pattern's scale (what ``warpdem analyze`` uses;
-the smoothing width here comes from the kept landings, analyze's from all of them).
+the smoothing width here comes from the kept landings, analyze's from all of them), labelled in
+drive cycles from the landings' spacing (``landing_interval``, column ``cycles_per_frame``: a
+layer that lands every other cycle and inverts reads f/4).
 The wavelength here is the spectral peak of every frame, labelled a pattern or not (``analyze``
 reports it only for patterns). ``--csv`` writes the lines as a table.
 """
@@ -83,7 +85,7 @@ def main(argv=None):
               f"spectral peak {c['wavelength_d']:.1f} d ({c['wavelengths_across']:.1f} across); "
               f"landing to landing raw {c['raw_lag1']:+.2f}/{c['raw_lag2']:+.2f} ({c['raw_label']}), "
               f"smoothed over {c['smoothing_cells']:.1f} cells {c['smoothed_lag1']:+.2f}/{c['smoothed_lag2']:+.2f} "
-              f"({c['smoothed_label']})")
+              f"({c['smoothed_label']}; landings {c['cycles_per_frame']} cycles apart)")
     if args.csv is not None:
         with open(args.csv, "w", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=list(lines[0]))

@@ -38,9 +38,10 @@ def main(argv=None):
     fields = [HeightField.from_array(f, tuple(data["lengths"]), periodic) for f in z]
     sigma = 0.0 if args.raw else pattern_smoothing(fields)
     r = temporal_response(list(z), smooth=sigma, periodic=periodic, cycles_per_frame=cycles_per_frame)
+    spacing = "no whole number of cycles" if cycles_per_frame is None else f"{cycles_per_frame} cycles"
     rms = float((z - z.mean(axis=(1, 2), keepdims=True)).std(axis=(1, 2)).mean())
     print(f"last {len(z)} landings: correlation lag 1 {r.lag1:+.3f}, lag 2 {r.lag2:+.3f}, lag 4 {r.lag4:+.3f} "
-          f"({r.label}; landings {cycles_per_frame} cycles apart; smoothed over {sigma:.2f} cells); surface rms {rms / float(data['diameter']):.3f} d")
+          f"({r.label}; landings {spacing} apart; smoothed over {sigma:.2f} cells); surface rms {rms / float(data['diameter']):.3f} d")
 
 
 if __name__ == "__main__":

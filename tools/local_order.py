@@ -8,13 +8,15 @@ For each landing frame from cycle C on (``RUN_DIR@C``; else ``--from-cycle``), o
 (``warpdem.analysis.heightfield.height_field``, one cell per largest diameter, as ``warpdem
 analyze``), its spectral wavelength, and ``warpdem.analysis.local_order.field_order`` against 8
 phase-randomised surrogates: the median structure-tensor coherence, its ratio to the surrogates',
-the triad skewness and its size in the surrogates' standard deviations (z). A field whose
-spectral peak is under ``MIN_WAVELENGTH_CELLS`` grid cells (a layer without a pattern peaks at the
-grain scale) is skipped and counted in ``unresolved_fields``; a run with none left reads ``none``.
+the triad skewness and its size in the surrogates' standard deviations (z). A field without a
+spectral peak, or whose peak is under ``MIN_WAVELENGTH_CELLS`` grid cells (a layer without a
+pattern peaks at the grain scale), is skipped and counted in ``unresolved_fields``; a run with
+none left reads ``none``.
 
 One row per run, medians over its fields: wavelength, coherence (and IQR), surrogate coherence,
 ratio, |skewness|, |z|, the share of fields with |z| >= 3, the share of consecutive fields whose
-skewness changes sign (f/2 hexagons alternate between peaks and cells), the share of the
+skewness changes sign (f/2 hexagons alternate between peaks and cells; pairs across a skipped
+field left out), the share of the
 surface's variance in the band (the measure's signal-to-noise), the triads' net share (the
 normalised bispectrum over the band, signed by the skewness: hexagons 1, random phases about 0),
 and the verdict
@@ -61,17 +63,16 @@ def measure(run_dir: Path, from_cycle: float, draws: int = 8, stack: int = 1, al
     cycles = np.asarray(traj.time, dtype=float) * vibration.frequency
     landing = np.asarray(traj.kind) == 1
     frames = np.flatnonzero(landing if all_cycles else landing & from_cycle_on(cycles, from_cycle))
-    measured, series, shares, last, unresolved = [], [], [], None, []
-    for group in range(0, len(frames) - stack + 1, stack):
+    measured, series, shares, last, unresolved, numbers = [], [], [], None, [], []
+    for number, group in enumerate(range(0, len(frames) - stack + 1, stack)):
         ks = frames[group:group + stack]
         field = alternating_mean(height_field(np.asarray(traj.positions[j], dtype=float), d, lengths, resolution,
                                               periodic=periodic) for j in ks)
         wavelength = radial_spectrum(field).wavelength
-        if not np.isfinite(wavelength):
-            continue
-        if not resolves(field, wavelength):  # a grain-scale peak: no pattern to measure
+        if not resolves(field, wavelength):  # no spectral peak, or one at the grain scale: no pattern to measure
             unresolved.append(float(cycles[ks[-1]]))
             continue
+        numbers.append(number)  # the field's place among the landings (groups), to find neighbours
         measured.append(field_order(field, wavelength, draws=draws, seed=int(ks[-1])))
         shares.append(np.sign(measured[-1].skewness) * triad_angles(field, wavelength)[1].sum())
         series.append((float(cycles[ks[-1]]), measured[-1].skewness, measured[-1].skewness_z))
@@ -83,6 +84,7 @@ def measure(run_dir: Path, from_cycle: float, draws: int = 8, stack: int = 1, al
     settled = from_cycle_on([c for c, _, _ in series], from_cycle)
     measured = [m for m, keep in zip(measured, settled) if keep]
     shares = [t for t, keep in zip(shares, settled) if keep]
+    numbers = np.array([n for n, keep in zip(numbers, settled) if keep], dtype=int)
     row["fields"] = len(measured)
     row["unresolved_fields"] = int(np.count_nonzero(from_cycle_on(unresolved, from_cycle))) if unresolved else 0
     if not measured:
@@ -101,8 +103,10 @@ def measure(run_dir: Path, from_cycle: float, draws: int = 8, stack: int = 1, al
         "skewness_z_abs": (float(np.nanmedian(np.abs(col["skewness_z"]))) if np.isfinite(col["skewness_z"]).any()
                            else math.nan),
         "share_z_over_3": float(np.mean(np.abs(col["skewness_z"]) >= HEXAGONAL_Z)),
-        # consecutive fields whose skewness has opposite signs: 1 for f/2 hexagons (peaks, then cells)
-        "sign_alternation": float(np.mean(signs[1:] != signs[:-1])) if len(signs) > 1 else math.nan,
+        # consecutive fields (next landings, or groups; not across a skipped one) whose skewness has
+        # opposite signs: 1 for f/2 hexagons (peaks, then cells)
+        "sign_alternation": (float(np.mean((signs[1:] != signs[:-1])[np.diff(numbers) == 1]))
+                             if np.any(np.diff(numbers) == 1) else math.nan),
         "band_fraction": float(np.median(col["band_fraction"])),
         "triad_share": float(np.median(shares)),
     })

@@ -5,13 +5,19 @@ Figs. 22-24 and its segregation profiles), from run folders with statistics on.
         [--csv OUT.csv] [--png OUT.png]
 
 The first run is the reference (the mono layer). For each run, over the whole drive cycles from
-``--from-cycle`` on: the median and range of each cycle's peak of the pair-collision frequency
-[1/s] and of the total dissipated power [W] (``warpdem.sweep.results.cycle_peak``, the sweep
-table's columns), both also per particle, each total's change against the reference [%] (the
-paper's "delta with respect to the monodisperse case"), and, at the last landing, each species'
-volume-weighted mean height over the floor [m] and the Lacey index (from ``warpdem analyze``'s
-analysis.h5; 0 segregated, 1 mixed). ``--png``: the two series against drive cycle over the last
-two cycles, and each species' volume fraction against height at the last landing.
+``--from-cycle`` on (rounded up; never cycle 0, the lattice's drop): the median and range of each
+cycle's peak of the pair-collision frequency [1/s] (pair collisions begun per second, each pair
+once) and of the total dissipated power [W] (``warpdem.sweep.results.cycle_maxima``; the sweep
+table's columns with the same from_cycle, analysis revision 3 on), both also divided by the
+number of particles, and the change against the reference [%] of each total and of the power per
+particle (the paper's "delta with respect to the monodisperse case" is of the totals, Fig. 23;
+its Fig. 24 has total and per-particle power). At the last landing frame: each species' diameter
+(species ids follow the config's layer order, not size: in the paper's ternary layer 0 = 0.16 mm,
+2 = 0.12 mm, 1 = 0.08 mm), volume-weighted mean height over the floor [mm]
+(``warpdem.analysis.segregation_profile``) and the Lacey index of species 0 against the rest
+(``lacey_index_auto``; 0 segregated, 1 mixed). Nothing is written into the run folders.
+``--png``: the two series against drive cycle over the last two cycles, and each species' volume
+fraction against height at the last landing.
 """
 
 from __future__ import annotations
@@ -21,26 +27,26 @@ import csv
 import math
 from pathlib import Path
 
-import h5py
 import numpy as np
 
-from warpdem.analysis.run import analyze_run, check_from_cycle, run_argument, run_name
+from warpdem.analysis.run import check_from_cycle, run_argument, run_name
+from warpdem.analysis.segregation import lacey_index_auto, segregation_profile
 from warpdem.config import load_config
 from warpdem.h5md import Trajectory
-from warpdem.sweep.results import cycle_maxima, cycle_peak
+from warpdem.sweep.results import cycle_maxima, peak_cycles_from
 
 SERIES = {"collision": "statistics/pair_collision_frequency", "power": "statistics/dissipated_power"}
-COLUMNS = ["run", "particles", "mean_diameter_mm", "from_cycle", "cycles",
+COLUMNS = ["run", "particles", "mean_diameter_mm", "species_mm", "from_cycle", "cycles",
            "collision_peak_per_s", "collision_peak_min", "collision_peak_max", "collision_delta_pct",
            "collision_peak_per_particle_per_s",
            "power_peak_w", "power_peak_min", "power_peak_max", "power_delta_pct", "power_peak_per_particle_w",
-           "com_height_mm_by_species", "lacey_index"]
+           "power_per_particle_delta_pct", "last_landing_cycle", "com_height_mm_by_species", "lacey_index"]
 
 
 def measure(run_dir: Path, from_cycle: float) -> tuple[dict, dict]:
-    """(row, series): the run's row (without the deltas) and what the figure draws."""
+    """(row, drawn): the run's row (without the deltas) and what the figure draws."""
     from_cycle = check_from_cycle(from_cycle)
-    first = int(math.ceil(from_cycle - 1e-9))
+    first = peak_cycles_from(from_cycle)
     config = load_config(Path(run_dir) / "config.yaml")
     frequency = config.vibration.frequency
     with Trajectory(run_dir) as traj:
@@ -52,43 +58,51 @@ def measure(run_dir: Path, from_cycle: float) -> tuple[dict, dict]:
                 raise ValueError(f"{run_dir}: no {name} series (run it with statistics: true)")
             _, t, v, _ = traj.observable(name)
             series[key] = (np.asarray(t, float), np.asarray(v, float))
+        landings = np.flatnonzero(np.asarray(traj.kind) == 1)
+        last = None if not len(landings) else (np.asarray(traj.positions[landings[-1]], float),
+                                                float(traj.time[landings[-1]]) * frequency)
+        lengths = tuple(float(v) for v in np.asarray(traj.edges)[:2])
     n = len(d)
     row = {"run": run_name(run_dir), "particles": n, "mean_diameter_mm": float(d.mean()) * 1e3,
            "from_cycle": from_cycle}
+    cycles = set()
     for key, (t, v) in series.items():
         peaks = cycle_maxima(t, v, frequency, first)
         if len(peaks) < 2:
             raise ValueError(f"{run_dir}: fewer than two whole cycles from cycle {first} on")
-        row["cycles"] = len(peaks)
-        median = cycle_peak(t, v, frequency, first=first)
+        cycles.add(len(peaks))
         unit = "per_s" if key == "collision" else "w"
-        row[f"{key}_peak_{unit}"] = median
+        row[f"{key}_peak_{unit}"] = float(np.median(peaks))  # as cycle_peak(..., first=first)
         row[f"{key}_peak_min"], row[f"{key}_peak_max"] = float(peaks.min()), float(peaks.max())
-        row[f"{key}_peak_per_particle_{unit}"] = median / n
-    analysis = Path(run_dir) / "analysis"
-    if not (analysis / "analysis.h5").exists():
-        analyze_run(run_dir, from_cycle=from_cycle)
-    with h5py.File(analysis / "analysis.h5", "r") as h:
-        lacey = np.asarray(h["landings/lacey_index"][()], float)
-        profile = None
-        if "segregation" in h and len(lacey):
-            g = h["segregation"]
-            profile = (np.asarray(g["z_edges"][()]), np.asarray(g["fraction"][()])[-1],
-                       np.asarray(g["com_height"][()])[-1])
-    row["lacey_index"] = float(lacey[-1]) if len(lacey) else math.nan
-    # positions are in the container's frame: the floor is z = 0 (warpdem.container)
-    row["com_height_mm_by_species"] = ("" if profile is None else
-                                       " ".join(f"{k}:{z * 1e3:.3f}" for k, z in enumerate(profile[2])))
-    profile = None if profile is None else profile[:2]
-    return row, {"series": series, "frequency": frequency, "profile": profile, "species": np.unique(species)}
+        row[f"{key}_peak_per_particle_{unit}"] = float(np.median(peaks)) / n
+    row["cycles"] = min(cycles)
+    # each species by its diameter (species ids follow the config's order, not size)
+    sizes = {int(k): float(d[species == k].mean()) for k in np.unique(species)}
+    row["species_mm"] = " ".join(f"{k}:{sizes[k] * 1e3:.3g}" for k in sorted(sizes))
+    profile = None
+    row["last_landing_cycle"] = math.nan if last is None else last[1]
+    if last is not None and len(sizes) > 1:
+        # positions are in the container's frame: the floor is z = 0 (warpdem.container)
+        profile = segregation_profile(last[0], d, species, bins=20)
+        row["com_height_mm_by_species"] = " ".join(f"{k}:{profile.com_height[k] * 1e3:.3f}" for k in sorted(sizes))
+        row["lacey_index"] = lacey_index_auto(last[0], d, species, lengths, reference=0)
+    else:
+        row["com_height_mm_by_species"], row["lacey_index"] = "", math.nan
+    return row, {"series": series, "frequency": frequency, "profile": profile, "sizes": sizes}
 
 
 def with_deltas(rows):
-    """Each row's change of the two totals against the first row's [%]."""
+    """Each row's change against the first row's [%], of the totals and of the per-particle values
+    (NaN where the first row's is 0)."""
     ref = rows[0]
+
+    def delta(value, reference):
+        return 100.0 * (value / reference - 1.0) if reference else math.nan
+
     for r in rows:
-        r["collision_delta_pct"] = 100.0 * (r["collision_peak_per_s"] / ref["collision_peak_per_s"] - 1.0)
-        r["power_delta_pct"] = 100.0 * (r["power_peak_w"] / ref["power_peak_w"] - 1.0)
+        r["collision_delta_pct"] = delta(r["collision_peak_per_s"], ref["collision_peak_per_s"])
+        r["power_delta_pct"] = delta(r["power_peak_w"], ref["power_peak_w"])
+        r["power_per_particle_delta_pct"] = delta(r["power_peak_per_particle_w"], ref["power_peak_per_particle_w"])
     return rows
 
 
@@ -107,10 +121,12 @@ def plot(rows, drawn, path):
             keep = c >= max(0.0, np.floor(c.max()) - 2.0)
             ax.plot(c[keep], v[keep] * scale, color=colour, lw=1.0, label=f"{row['run']} (N = {row['particles']})")
         if d["profile"] is not None:
-            edges, fraction = d["profile"]
+            edges, fraction = d["profile"].z_edges, d["profile"].fraction
             mid = 0.5 * (edges[1:] + edges[:-1]) * 1e3
-            for s, style in zip(range(fraction.shape[0]), ("-", "--", ":")):
-                axes[2].plot(fraction[s], mid, style, color=colour, label=f"{row['run']}, species {s}")
+            by_size = sorted(d["sizes"], key=d["sizes"].get, reverse=True)  # largest first
+            for k, style in zip(by_size, ("-", "--", ":")):
+                axes[2].plot(fraction[k], mid, style, color=colour,
+                             label=f"{row['run']}, {d['sizes'][k] * 1e3:.2g} mm")
     axes[0].set_ylabel("pair collisions [1e6 / s]")
     axes[1].set_ylabel("dissipated power [mW]")
     for ax in axes[:2]:
@@ -127,20 +143,22 @@ def plot(rows, drawn, path):
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("runs", nargs="+", help="run folders with statistics; the first is the reference (mono)")
-    p.add_argument("--from-cycle", type=float, default=2.0)
+    p.add_argument("--from-cycle", type=float, default=4.0)
     p.add_argument("--csv", type=Path)
     p.add_argument("--png", type=Path)
     args = p.parse_args(argv)
     measured = [measure(run, cycle) for run, cycle in (run_argument(r, args.from_cycle) for r in args.runs)]
     rows = with_deltas([m[0] for m in measured])
     print(f"{'run':24s} {'N':>7s} {'cycles':>6s} {'collisions/s (range)':>28s} {'delta':>7s} "
-          f"{'power [W] (range)':>30s} {'delta':>7s} {'per particle [W]':>16s}  Lacey  mean heights [mm]")
+          f"{'power [W] (range)':>30s} {'delta':>7s} {'per particle [W]':>16s} {'delta':>7s}  Lacey  "
+          f"species [mm]: mean height [mm]")
     for r in rows:
         print(f"{r['run'][-24:]:24s} {r['particles']:7d} {r['cycles']:6d} {r['collision_peak_per_s']:10.4g} "
               f"({r['collision_peak_min']:.3g}-{r['collision_peak_max']:.3g}) {r['collision_delta_pct']:+6.1f}% "
               f"{r['power_peak_w']:10.4g} ({r['power_peak_min']:.3g}-{r['power_peak_max']:.3g}) "
-              f"{r['power_delta_pct']:+6.1f}% {r['power_peak_per_particle_w']:16.4g}  {r['lacey_index']:5.2f}  "
-              f"{r['com_height_mm_by_species']}")
+              f"{r['power_delta_pct']:+6.1f}% {r['power_peak_per_particle_w']:16.4g} "
+              f"{r['power_per_particle_delta_pct']:+6.1f}%  {r['lacey_index']:5.2f}  "
+              f"{r['species_mm']}: {r['com_height_mm_by_species']}")
     if args.csv:
         with open(args.csv, "w", newline="") as fh:
             writer = csv.DictWriter(fh, COLUMNS)

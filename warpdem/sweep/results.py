@@ -38,8 +38,9 @@ COLUMNS = [
     ("temporal", "-", "most frequent temporal response over the snapshot phases (f, f/2, f/4, f/8; none if no other)"),
     ("wavelength", "m", "median over the landings"),
     ("amplitude", "m", "median surface peak-to-valley over the landings"),
-    ("collision_frequency_peak", "1/s", "pair-collision frequency peak per cycle (cycle_peak; statistics runs)"),
-    ("dissipated_power_peak", "W", "dissipated-power peak per cycle (cycle_peak; statistics runs)"),
+    ("collision_frequency_peak", "1/s", "pair-collision frequency peak per cycle, median over the whole cycles "
+     "from the analysis's from_cycle on, and from cycle 1 at least (cycle_peak; statistics runs)"),
+    ("dissipated_power_peak", "W", "dissipated-power peak per cycle, the same cycles (cycle_peak; statistics runs)"),
     ("steps", "1", "steps run"),
     ("attempts", "1", "attempts of the last invocation"),
     ("wall_time", "s", "wall time of the last invocation (run and analysis)"),
@@ -87,6 +88,7 @@ def point_row(folder, config, task, summary=None) -> dict:
     if h is None and layers:
         h = sum(item["diameter"] * item["count"] for item in layers)
     median = summary.get("median") or {}
+    first = peak_cycles_from(task.get("from_cycle", 0.0))
     peaks = {}
     with Trajectory(folder) as traj:
         names = set(traj.observable_names())
@@ -95,7 +97,7 @@ def point_row(folder, config, task, summary=None) -> dict:
                                ("dissipated_power_peak", "statistics/dissipated_power")):
             if series in names:
                 _, t, values, _ = traj.observable(series)
-                peaks[column] = cycle_peak(t, values, vib.frequency)
+                peaks[column] = cycle_peak(t, values, vib.frequency, first=first)
             else:
                 peaks[column] = math.nan
     row = dict(task.get("params") or {})
@@ -115,6 +117,12 @@ def point_row(folder, config, task, summary=None) -> dict:
 def as_float(x) -> float:
     """``x`` as a float, NaN for None (strict JSON writes NaN as null)."""
     return math.nan if x is None else float(x)
+
+
+def peak_cycles_from(from_cycle: float) -> int:
+    """The first whole drive cycle whose peak a summary from ``from_cycle`` counts: from_cycle
+    rounded up, and 1 at least (cycle 0 holds the lattice's drop onto the floor)."""
+    return max(1, int(math.ceil(float(from_cycle) - 1e-9)))
 
 
 def cycle_peak(time, values, frequency, first: int = 1) -> float:
