@@ -356,6 +356,16 @@ def test_runs_table_reads_a_run_folder(finished_run, tmp_path):
         kind = f["observables/frame_kind/value"][()]
         cycles = f["particles/all/position/time"][()] * config.vibration.frequency
     assert int(row["landings [1]"]) == np.count_nonzero((kind == 1) & (cycles >= 1.0)) > 0
+    # a table written before joins as it is (its run folder may be gone): the same table again,
+    # and beside the run, two repeats of one (Gamma, f)
+    again = tmp_path / "again.csv"
+    assert runs_table_main(["--tables", str(out), "--csv", str(again)]) == 0
+    assert again.read_text() == out.read_text()
+    both = tmp_path / "both.csv"
+    assert runs_table_main([f"{finished_run}@1", "--tables", str(out), "--csv", str(both)]) == 0
+    assert list(csv.DictReader(both.open())) == [row, row]
+    with pytest.raises(SystemExit):
+        runs_table_main(["--csv", str(again)])
 
 
 def test_stiffness_check_measures_a_run_folder(finished_run):

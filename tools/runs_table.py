@@ -17,7 +17,9 @@ draws the sweep's pattern map (``plot_pattern_map``: the majority label at each 
 the boundaries of validation.md section C); ``--cycles`` the label against cycle number: each
 landing's label and its surface's correlation with the landing before (``correlation_lag1``: -1
 for an f/2 pattern), one panel per run. This is how runs made outside one sweep (an earlier study
-at one of the frequencies, points of other sweeps) join one table.
+at one of the frequencies, points of other sweeps) join one table. ``--tables`` adds the rows
+of tables this tool wrote before (``--csv``) as they are, for runs whose folders are gone: they
+join the table, the fits, the figure and the map, not the label-against-cycle figure.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ import numpy as np
 from warpdem.analysis.run import from_cycle_on, run_argument, run_name, summarize_run
 from warpdem.config import load_config
 from warpdem.sweep.results import (MARKERS, aggregate, as_float, plot_pattern_map, plot_wavelength, point_columns,
-                                   point_row, write_csv)
+                                   point_row, read_csv, write_csv)
 
 EXTRA = ["from_cycle", "label_counts", "wavelength_p25", "wavelength_p75", "wavelengths_across", "q2", "q4", "q6", "significance",
          "lag1", "lag2"]
@@ -69,7 +71,9 @@ def scan_row(run_dir: Path, from_cycle: float) -> tuple[dict, list[dict]]:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("runs", nargs="+", help="run folders; RUN_DIR@C analyses that run from cycle C on")
+    p.add_argument("runs", nargs="*", help="run folders; RUN_DIR@C analyses that run from cycle C on")
+    p.add_argument("--tables", nargs="+", type=Path, default=[],
+                   help="tables written by --csv before: their rows join as they are (run folders gone)")
     p.add_argument("--from-cycle", type=float, default=10.0, help="summary over the landings from this cycle on")
     p.add_argument("--csv", type=Path, help="the table, one row per run")
     p.add_argument("--png", type=Path, help="the figure (needs matplotlib)")
@@ -77,8 +81,11 @@ def main(argv=None) -> int:
     p.add_argument("--map", type=Path, help="the pattern map (needs matplotlib)")
     p.add_argument("--cycles", type=Path, help="label and landing-to-landing correlation against cycle, per run")
     args = p.parse_args(argv)
+    if not args.runs and not args.tables:
+        p.error("give run folders, --tables, or both")
     runs = [run_argument(r, args.from_cycle) for r in args.runs]
-    measured = sorted((scan_row(run, cycle) for run, cycle in runs),
+    tabled = [(row, None) for table in args.tables for row in read_csv(table)]  # no landings to draw
+    measured = sorted([scan_row(run, cycle) for run, cycle in runs] + tabled,
                       key=lambda m: (round(m[0]["gamma"], 6), m[0]["frequency"], m[0]["name"]))
     rows = [row for row, _ in measured]
     print(f"{'run':32s} {'Gamma':>5s} {'f [Hz]':>7s} {'f*':>5s} {'landings':>8s} {'label':>10s} {'temporal':>8s} "
@@ -92,7 +99,7 @@ def main(argv=None) -> int:
     if args.csv:
         write_csv(args.csv, rows, point_columns([]) + EXTRA)
     if args.cycles:
-        plot_cycles(measured, args.cycles)
+        plot_cycles([m for m in measured if m[1] is not None], args.cycles)
     folded = aggregate(rows, ["gamma", "frequency"])
     if args.map:
         plot_pattern_map(folded, args.map)

@@ -249,6 +249,34 @@ def write_csv(path, rows, columns):
             w.writerow([_cell(r.get(c)) for c in columns])
 
 
+def read_csv(path) -> list[dict]:
+    """The rows of a table written by :func:`write_csv` (``results.csv``, ``tools/runs_table.py
+    --csv``): headers without their `` [unit]``, numbers as int or float (``nan`` as NaN), JSON
+    lists and objects decoded, empty cells as None (the text columns of :data:`COLUMNS`, unit
+    ``-``, as ""), the rest as strings."""
+    with open(path, newline="", encoding="utf-8") as fh:
+        reader = csv.reader(fh)
+        header = [name.split(" [", 1)[0] for name in next(reader)]
+        return [{name: "" if cell == "" and UNITS.get(name) == "-" else _parse(cell)
+                 for name, cell in zip(header, line)} for line in reader]
+
+
+def _parse(cell: str):
+    if cell == "":
+        return None
+    if cell[:1] in "[{":
+        try:
+            return json.loads(cell)
+        except ValueError:
+            return cell
+    for kind in (int, float):
+        try:
+            return kind(cell)
+        except ValueError:
+            pass
+    return cell
+
+
 def _cell(v):
     if isinstance(v, float):
         return "nan" if math.isnan(v) else repr(v)
