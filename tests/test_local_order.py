@@ -113,6 +113,19 @@ def test_walled_stripes_are_coherent_in_the_interior():
         local_order(_field(z[:30, :30], periodic=False), 13.0, window=1.5)
 
 
+def test_a_walled_random_field_is_not_ridges_by_its_surrogate_ratio():
+    """A random field cut by walls whose surrogates are less coherent than it (ratio 1.36, over
+    the 1.3 that marks labyrinths in periodic boxes) with a random field's coherence (0.20): in a
+    walled box the ratio is reported, not tested, so it reads as its spectrum (it read ridges)."""
+    from local_order_calibration import walled
+
+    order = field_order(walled(random_ring(3, n=112, width=0.2)), seed=3)
+    assert order.ratio > 1.3 and order.coherence < 0.3
+    assert order.verdict == "as its spectrum"
+    periodic = field_order(_field(random_ring(3, n=112, width=0.2)), seed=3)
+    assert periodic.verdict == verdict(periodic.coherence, periodic.ratio, periodic.skewness, periodic.skewness_z)
+
+
 def test_alternating_mean_recovers_an_f2_pattern_from_rough_landings():
     """Landings alternate +p, -p (f/2) under fresh grain-scale roughness: the alternating mean of four
     halves the roughness and keeps the pattern, and the first landing's triad sign."""

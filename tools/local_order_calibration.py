@@ -9,6 +9,8 @@ of the random fields over ``--samples`` seeds (coherence at ring widths 0.2 and 
 the triad skewness at 0.1 and 0.3 k0, twice as many), and stripes and random fields in a box of
 12 wavelengths (192 x 192), where the surrogates can tell a labyrinth from random phases. The same
 generators make the fields of tests/test_local_order.py. About 2 minutes on one core.
+``--walled``: the same kinds of field cut from larger periodic ones by the walls of an 80 x 80
+box, analysed as walled (docs/analysis.md "Local order", walled boxes).
 """
 
 from __future__ import annotations
@@ -65,10 +67,47 @@ def _row(name, orders):
           f"  z {span([o.skewness_z for o in orders], '{:.1f}')}  {sorted({o.verdict for o in orders})}")
 
 
+def walled(z, n=N) -> HeightField:
+    """The centre n x n of a larger periodic model field, as a walled (non-periodic) HeightField:
+    a pattern cut by the box's walls, not one that fits it."""
+    y0, x0 = (z.shape[0] - n) // 2, (z.shape[1] - n) // 2
+    return field(z[y0:y0 + n, x0:x0 + n], periodic=False)
+
+
+def walled_rows(samples: int):
+    """The calibration's fields cut from 112 x 112 periodic ones (7 wavelengths) to 80 x 80 and
+    analysed as walled boxes: the coherence pads by reflection and leaves a one-window margin out;
+    the skewness and the surrogates use the unwindowed transform."""
+    big = 112
+    for noise in (0.0, 2.0):
+        for name, (r, g, t, seeds) in {"stripes t = 100": (0.3, 0.0, 100.0, (1, 2)),
+                                       "labyrinth t = 30": (0.3, 0.0, 30.0, (1, 2)),
+                                       "hexagons t = 300": (0.1, 1.0, 300.0, (1, 2, 3))}.items():
+            rng = np.random.default_rng(7)
+            orders = [field_order(walled(swift_hohenberg(r, g, t, s, n=big) + noise * rng.standard_normal((big, big))),
+                                  seed=s) for s in seeds]
+            _row(f"walled {name}, noise {noise:g}x", orders)
+    _row("walled random ring 0.2 k0, seeds 0-5",
+         [field_order(walled(random_ring(s, n=big, width=0.2)), seed=s) for s in range(6)])
+    for width in (0.2, 0.1):
+        c = [local_order(f, radial_spectrum(f).wavelength).median
+             for f in (walled(random_ring(s, n=big, width=width)) for s in range(samples))]
+        print(f"walled random ring {width:g} k0, {samples} seeds: coherence median {np.median(c):.3f}, "
+              f"99th percentile {np.percentile(c, 99):.3f}, largest {max(c):.3f}")
+    s = [abs(triad_skewness(f, radial_spectrum(f).wavelength))
+         for f in (walled(random_ring(k, n=big, width=0.1)) for k in range(samples))]
+    print(f"walled random ring 0.1 k0, {samples} seeds: |triad skewness| 99th percentile "
+          f"{np.percentile(s, 99):.3f}, largest {max(s):.3f}")
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--samples", type=int, default=100)
+    p.add_argument("--walled", action="store_true", help="the same fields cut by walls (walled boxes) instead")
     args = p.parse_args(argv)
+    if args.walled:
+        walled_rows(args.samples)
+        return 0
     for noise in (0.0, 2.0, 4.0):
         for name, (r, g, t, seeds) in {"stripes t = 100": (0.3, 0.0, 100.0, (1, 2)),
                                        "labyrinth t = 30": (0.3, 0.0, 30.0, (1, 2)),

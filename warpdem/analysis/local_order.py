@@ -294,7 +294,8 @@ class FieldOrder:
 
 def field_order(field: HeightField, wavelength: float | None = None, *, draws: int = 8, seed: int = 0) -> FieldOrder:
     """Local order of one field at ``wavelength`` [m] (default: the spectrum's peak), against
-    ``draws`` phase-randomised surrogates."""
+    ``draws`` phase-randomised surrogates. In a walled box the verdict leaves out the ratio test
+    (docs/analysis.md "Local order", walled boxes)."""
     from .spectrum import radial_spectrum
 
     if wavelength is None:
@@ -306,8 +307,11 @@ def field_order(field: HeightField, wavelength: float | None = None, *, draws: i
     z = (skew - float(np.mean(null.skewness))) / spread if spread > 0 else math.nan
     mean_coherence = float(np.mean(null.coherence))
     ratio = order.median / mean_coherence if mean_coherence > 0 else math.nan
-    # a field with nothing in the band (flat) has no local order to measure
-    judged = verdict(order.median, ratio, skew, z) if order.band_fraction > 0 else "none"
+    # a field with nothing in the band (flat) has no local order to measure. In a walled box the
+    # surrogates' coherence spreads (random fields' ratio 0.55-1.36 against 0.94-1.26 periodic,
+    # tools/local_order_calibration.py --walled), so there the ratio is reported, not tested
+    tested_ratio = ratio if all(field.periodic) else math.nan
+    judged = verdict(order.median, tested_ratio, skew, z) if order.band_fraction > 0 else "none"
     return FieldOrder(wavelength=float(wavelength), coherence=order.median,
                       surrogate_coherence=float(np.mean(null.coherence)), ratio=ratio, skewness=skew, skewness_z=z,
                       band_fraction=order.band_fraction, verdict=judged)
