@@ -67,6 +67,8 @@ def test_peaks_deltas_and_species_heights(layers, tmp_path):
     assert heights["1"] > heights["2"] > heights["0"] > 0
     assert -0.1 < float(ternary["lacey_index"]) < 0.8
     assert float(ternary["last_landing_cycle"]) > 1.0
+    assert paper_statistics.window_maxima([1.0, 5.0, 2.0, 4.0, 9.0], 2).tolist() == [5.0, 4.0]
+    assert paper_statistics.window_maxima([1.0, 5.0, 2.0], 1).tolist() == [1.0, 5.0, 2.0]
     assert (tmp_path / "p.png").stat().st_size > 0
 
 

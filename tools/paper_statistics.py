@@ -6,7 +6,7 @@ Figs. 22-24 and its segregation profiles), from run folders with statistics on.
 
 The first run is the reference (the mono layer). For each run, over the whole drive cycles from
 ``--from-cycle`` on (rounded up; never cycle 0, the lattice's drop): the median and range of each
-cycle's peak of the pair-collision frequency [1/s] (pair collisions begun per second, each pair
+cycle's (``--window W``: each W cycles') peak of the pair-collision frequency [1/s] (pair collisions begun per second, each pair
 once) and of the total dissipated power [W] (``warpdem.sweep.results.cycle_maxima``; the sweep
 table's columns with the same from_cycle, analysis revision 3 on), both also divided by the
 number of particles, and the change against the reference [%] of each total and of the power per
@@ -36,15 +36,24 @@ from warpdem.h5md import Trajectory
 from warpdem.sweep.results import cycle_maxima, peak_cycles_from
 
 SERIES = {"collision": "statistics/pair_collision_frequency", "power": "statistics/dissipated_power"}
-COLUMNS = ["run", "particles", "mean_diameter_mm", "species_mm", "from_cycle", "cycles",
+COLUMNS = ["run", "particles", "mean_diameter_mm", "species_mm", "from_cycle", "window", "cycles",
            "collision_peak_per_s", "collision_peak_min", "collision_peak_max", "collision_delta_pct",
            "collision_peak_per_particle_per_s",
            "power_peak_w", "power_peak_min", "power_peak_max", "power_delta_pct", "power_peak_per_particle_w",
            "power_per_particle_delta_pct", "last_landing_cycle", "com_height_mm_by_species", "lacey_index"]
 
 
-def measure(run_dir: Path, from_cycle: float) -> tuple[dict, dict]:
-    """(row, drawn): the run's row (without the deltas) and what the figure draws."""
+def window_maxima(maxima, window: int) -> np.ndarray:
+    """The largest of each ``window`` consecutive cycle maxima (an incomplete last window left out)."""
+    m = np.asarray(maxima, float)
+    whole = len(m) // window * window
+    return m[:whole].reshape(-1, window).max(axis=1)
+
+
+def measure(run_dir: Path, from_cycle: float, window: int = 1) -> tuple[dict, dict]:
+    """(row, drawn): the run's row (without the deltas) and what the figure draws. ``window``:
+    peaks over that many cycles (2 for a period-doubled layer, whose cycles alternate strong and
+    weak impacts)."""
     from_cycle = check_from_cycle(from_cycle)
     first = peak_cycles_from(from_cycle)
     config = load_config(Path(run_dir) / "config.yaml")
@@ -64,15 +73,15 @@ def measure(run_dir: Path, from_cycle: float) -> tuple[dict, dict]:
         lengths = tuple(float(v) for v in np.asarray(traj.edges)[:2])
     n = len(d)
     row = {"run": run_name(run_dir), "particles": n, "mean_diameter_mm": float(d.mean()) * 1e3,
-           "from_cycle": from_cycle}
+           "from_cycle": from_cycle, "window": window}
     cycles = set()
     for key, (t, v) in series.items():
-        peaks = cycle_maxima(t, v, frequency, first)
+        peaks = window_maxima(cycle_maxima(t, v, frequency, first), window)
         if len(peaks) < 2:
-            raise ValueError(f"{run_dir}: fewer than two whole cycles from cycle {first} on")
+            raise ValueError(f"{run_dir}: fewer than two whole windows of {window} cycles from cycle {first} on")
         cycles.add(len(peaks))
         unit = "per_s" if key == "collision" else "w"
-        row[f"{key}_peak_{unit}"] = float(np.median(peaks))  # as cycle_peak(..., first=first)
+        row[f"{key}_peak_{unit}"] = float(np.median(peaks))  # window 1: as cycle_peak(..., first=first)
         row[f"{key}_peak_min"], row[f"{key}_peak_max"] = float(peaks.min()), float(peaks.max())
         row[f"{key}_peak_per_particle_{unit}"] = float(np.median(peaks)) / n
     row["cycles"] = min(cycles)
@@ -144,10 +153,14 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("runs", nargs="+", help="run folders with statistics; the first is the reference (mono)")
     p.add_argument("--from-cycle", type=float, default=4.0)
+    p.add_argument("--window", type=int, default=1,
+                   help="peaks over this many cycles (2 for period-doubled layers); the row's 'cycles' counts windows")
     p.add_argument("--csv", type=Path)
     p.add_argument("--png", type=Path)
     args = p.parse_args(argv)
-    measured = [measure(run, cycle) for run, cycle in (run_argument(r, args.from_cycle) for r in args.runs)]
+    if args.window < 1:
+        p.error("--window must be 1 or more")
+    measured = [measure(run, cycle, args.window) for run, cycle in (run_argument(r, args.from_cycle) for r in args.runs)]
     rows = with_deltas([m[0] for m in measured])
     print(f"{'run':24s} {'N':>7s} {'cycles':>6s} {'collisions/s (range)':>28s} {'delta':>7s} "
           f"{'power [W] (range)':>30s} {'delta':>7s} {'per particle [W]':>16s} {'delta':>7s}  Lacey  "
