@@ -113,17 +113,28 @@ def test_walled_stripes_are_coherent_in_the_interior():
         local_order(_field(z[:30, :30], periodic=False), 13.0, window=1.5)
 
 
-def test_a_walled_random_field_is_not_ridges_by_its_surrogate_ratio():
+def test_a_walled_random_field_is_not_ridges_by_its_surrogate_ratio(monkeypatch):
     """A random field cut by walls whose surrogates are less coherent than it (ratio 1.36, over
     the 1.3 that marks labyrinths in periodic boxes) with a random field's coherence (0.20): in a
     walled box the ratio is reported, not tested, so it reads as its spectrum (it read ridges)."""
     from local_order_calibration import walled
 
+    lo = sys.modules[field_order.__module__]  # the module (warpdem.analysis exports a function of its name)
     order = field_order(walled(random_ring(3, n=112, width=0.2)), seed=3)
     assert order.ratio > 1.3 and order.coherence < 0.3
     assert order.verdict == "as its spectrum"
-    periodic = field_order(_field(random_ring(3, n=112, width=0.2)), seed=3)
-    assert periodic.verdict == verdict(periodic.coherence, periodic.ratio, periodic.skewness, periodic.skewness_z)
+    # what the verdict is given: the ratio in a periodic box, NaN with any walled axis
+    seen = []
+
+    def spy(coherence, ratio, skewness, skewness_z):
+        seen.append(ratio)
+        return verdict(coherence, ratio, skewness, skewness_z)
+
+    monkeypatch.setattr(lo, "verdict", spy)
+    z = random_ring(3, n=112, width=0.2)
+    for periodic in ((True, True), (True, False), (False, False)):
+        field_order(_field(z, periodic), seed=3)
+    assert np.isfinite(seen[0]) and np.isnan(seen[1]) and np.isnan(seen[2])
 
 
 def test_alternating_mean_recovers_an_f2_pattern_from_rough_landings():

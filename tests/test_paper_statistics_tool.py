@@ -51,7 +51,7 @@ def test_peaks_deltas_and_species_heights(layers, tmp_path):
         # cycles 1 and 2 are whole and counted (--from-cycle 0 still leaves out cycle 0, the drop; 3 is partial)
         cycle = np.floor(t * 400.0 + 1e-9)
         maxima = [v[cycle == c].max() for c in (1, 2)]
-        assert int(row["cycles"]) == 2
+        assert int(row["windows"]) == 2 and int(row["window"]) == 1
         peak = float(row["collision_peak_per_s"])
         assert peak == pytest.approx(np.median(maxima), rel=1e-5) and peak > 0
         assert float(row["collision_peak_min"]) == pytest.approx(min(maxima), rel=1e-5)
@@ -67,6 +67,8 @@ def test_peaks_deltas_and_species_heights(layers, tmp_path):
     assert heights["1"] > heights["2"] > heights["0"] > 0
     assert -0.1 < float(ternary["lacey_index"]) < 0.8
     assert float(ternary["last_landing_cycle"]) > 1.0
+    with pytest.raises(ValueError, match="fewer than two whole windows of 2 cycles"):  # cycles 1-2: one window
+        paper_statistics.main([str(layers["mono"]), str(layers["ternary"]), "--from-cycle", "0", "--window", "2"])
     assert paper_statistics.window_maxima([1.0, 5.0, 2.0, 4.0, 9.0], 2).tolist() == [5.0, 4.0]
     assert paper_statistics.window_maxima([1.0, 5.0, 2.0], 1).tolist() == [1.0, 5.0, 2.0]
     assert (tmp_path / "p.png").stat().st_size > 0

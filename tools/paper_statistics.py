@@ -1,14 +1,15 @@
 """Collision and dissipation peaks, and segregation, of mono, binary and ternary layers (the paper's
 Figs. 22-24 and its segregation profiles), from run folders with statistics on.
 
-    python tools/paper_statistics.py MONO BINARY TERNARY --from-cycle 4 \
+    python tools/paper_statistics.py MONO BINARY TERNARY --from-cycle 4 [--window 2] \
         [--csv OUT.csv] [--png OUT.png]
 
 The first run is the reference (the mono layer). For each run, over the whole drive cycles from
 ``--from-cycle`` on (rounded up; never cycle 0, the lattice's drop): the median and range of each
 cycle's (``--window W``: each W cycles') peak of the pair-collision frequency [1/s] (pair collisions begun per second, each pair
-once) and of the total dissipated power [W] (``warpdem.sweep.results.cycle_maxima``; the sweep
-table's columns with the same from_cycle, analysis revision 3 on), both also divided by the
+once) and of the total dissipated power [W] (``warpdem.sweep.results.cycle_maxima``; with
+``--window 1``, the sweep table's columns with the same from_cycle, analysis revision 3 on; the
+column ``windows`` counts the windows), both also divided by the
 number of particles, and the change against the reference [%] of each total and of the power per
 particle (the paper's "delta with respect to the monodisperse case" is of the totals, Fig. 23;
 its Fig. 24 has total and per-particle power). At the last landing frame: each species' diameter
@@ -36,7 +37,7 @@ from warpdem.h5md import Trajectory
 from warpdem.sweep.results import cycle_maxima, peak_cycles_from
 
 SERIES = {"collision": "statistics/pair_collision_frequency", "power": "statistics/dissipated_power"}
-COLUMNS = ["run", "particles", "mean_diameter_mm", "species_mm", "from_cycle", "window", "cycles",
+COLUMNS = ["run", "particles", "mean_diameter_mm", "species_mm", "from_cycle", "window", "windows",
            "collision_peak_per_s", "collision_peak_min", "collision_peak_max", "collision_delta_pct",
            "collision_peak_per_particle_per_s",
            "power_peak_w", "power_peak_min", "power_peak_max", "power_delta_pct", "power_peak_per_particle_w",
@@ -74,17 +75,17 @@ def measure(run_dir: Path, from_cycle: float, window: int = 1) -> tuple[dict, di
     n = len(d)
     row = {"run": run_name(run_dir), "particles": n, "mean_diameter_mm": float(d.mean()) * 1e3,
            "from_cycle": from_cycle, "window": window}
-    cycles = set()
+    windows = set()
     for key, (t, v) in series.items():
         peaks = window_maxima(cycle_maxima(t, v, frequency, first), window)
         if len(peaks) < 2:
             raise ValueError(f"{run_dir}: fewer than two whole windows of {window} cycles from cycle {first} on")
-        cycles.add(len(peaks))
+        windows.add(len(peaks))
         unit = "per_s" if key == "collision" else "w"
         row[f"{key}_peak_{unit}"] = float(np.median(peaks))  # window 1: as cycle_peak(..., first=first)
         row[f"{key}_peak_min"], row[f"{key}_peak_max"] = float(peaks.min()), float(peaks.max())
         row[f"{key}_peak_per_particle_{unit}"] = float(np.median(peaks)) / n
-    row["cycles"] = min(cycles)
+    row["windows"] = min(windows)
     # each species by its diameter (species ids follow the config's order, not size)
     sizes = {int(k): float(d[species == k].mean()) for k in np.unique(species)}
     row["species_mm"] = " ".join(f"{k}:{sizes[k] * 1e3:.3g}" for k in sorted(sizes))
@@ -162,11 +163,12 @@ def main(argv=None) -> int:
         p.error("--window must be 1 or more")
     measured = [measure(run, cycle, args.window) for run, cycle in (run_argument(r, args.from_cycle) for r in args.runs)]
     rows = with_deltas([m[0] for m in measured])
-    print(f"{'run':24s} {'N':>7s} {'cycles':>6s} {'collisions/s (range)':>28s} {'delta':>7s} "
+    print(f"peaks over windows of {args.window} cycle(s) from cycle {args.from_cycle:g}")
+    print(f"{'run':24s} {'N':>7s} {'windows':>7s} {'collisions/s (range)':>28s} {'delta':>7s} "
           f"{'power [W] (range)':>30s} {'delta':>7s} {'per particle [W]':>16s} {'delta':>7s}  Lacey  "
           f"species [mm]: mean height [mm]")
     for r in rows:
-        print(f"{r['run'][-24:]:24s} {r['particles']:7d} {r['cycles']:6d} {r['collision_peak_per_s']:10.4g} "
+        print(f"{r['run'][-24:]:24s} {r['particles']:7d} {r['windows']:7d} {r['collision_peak_per_s']:10.4g} "
               f"({r['collision_peak_min']:.3g}-{r['collision_peak_max']:.3g}) {r['collision_delta_pct']:+6.1f}% "
               f"{r['power_peak_w']:10.4g} ({r['power_peak_min']:.3g}-{r['power_peak_max']:.3g}) "
               f"{r['power_delta_pct']:+6.1f}% {r['power_peak_per_particle_w']:16.4g} "

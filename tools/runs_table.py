@@ -27,6 +27,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -69,6 +70,15 @@ def scan_row(run_dir: Path, from_cycle: float) -> tuple[dict, list[dict]]:
     return row, landings
 
 
+def tabled_row(row: dict) -> dict:
+    """A row read from an earlier table, with this tool's extra columns where that table lacks them."""
+    for name in EXTRA:
+        row.setdefault(name, "" if name == "label_counts" else math.nan)
+        if row[name] is None:
+            row[name] = math.nan
+    return row
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("runs", nargs="*", help="run folders; RUN_DIR@C analyses that run from cycle C on")
@@ -84,7 +94,11 @@ def main(argv=None) -> int:
     if not args.runs and not args.tables:
         p.error("give run folders, --tables, or both")
     runs = [run_argument(r, args.from_cycle) for r in args.runs]
-    tabled = [(row, None) for table in args.tables for row in read_csv(table)]  # no landings to draw
+    tabled = [(tabled_row(row), None) for table in args.tables for row in read_csv(table, text=("label_counts",))]
+    names = [m[0]["name"] for m in tabled] + [run_name(run) for run, _ in runs]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        print(f"warning: {', '.join(twice)} given more than once: folded as repeats of one point", file=sys.stderr)
     measured = sorted([scan_row(run, cycle) for run, cycle in runs] + tabled,
                       key=lambda m: (round(m[0]["gamma"], 6), m[0]["frequency"], m[0]["name"]))
     rows = [row for row, _ in measured]

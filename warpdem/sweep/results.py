@@ -188,12 +188,18 @@ def collect(sweep_dir, sweep) -> list[dict]:
         else:
             row = dict(row)
             row["attempts"] = record.get("attempts", 1)
-        for name, unit, _ in COLUMNS:
-            row.setdefault(name, "" if unit == "-" else math.nan)
-            if unit != "-" and row[name] is None:  # strict JSON wrote NaN as null
-                row[name] = math.nan
-        rows.append(row)
+        rows.append(filled(row))
     return rows
+
+
+def filled(row: dict) -> dict:
+    """``row`` with every column of :data:`COLUMNS`: "" (text) or NaN where missing, and NaN for a
+    number that is None (strict JSON writes NaN as null; an empty CSV cell)."""
+    for name, unit, _ in COLUMNS:
+        row.setdefault(name, "" if unit == "-" else math.nan)
+        if unit != "-" and row[name] is None:
+            row[name] = math.nan
+    return row
 
 
 def aggregate(rows, axes) -> list[dict]:
@@ -249,16 +255,21 @@ def write_csv(path, rows, columns):
             w.writerow([_cell(r.get(c)) for c in columns])
 
 
-def read_csv(path) -> list[dict]:
+def read_csv(path, text=()) -> list[dict]:
     """The rows of a table written by :func:`write_csv` (``results.csv``, ``tools/runs_table.py
-    --csv``): headers without their `` [unit]``, numbers as int or float (``nan`` as NaN), JSON
-    lists and objects decoded, empty cells as None (the text columns of :data:`COLUMNS`, unit
-    ``-``, as ""), the rest as strings."""
+    --csv``) as :func:`point_row` makes them: headers without their `` [unit]``; the text columns
+    (:data:`COLUMNS` of unit ``-``, and those named in ``text``) as written; numbers as int or
+    float (``nan``, and an empty numeric cell, as NaN); JSON lists and objects decoded. Columns of
+    :data:`COLUMNS` that the table lacks (an older version's) are filled as :func:`collect` fills
+    a failed point's row (:func:`filled`: "" or NaN)."""
+    text = {name for name, unit in UNITS.items() if unit == "-"} | set(text)
     with open(path, newline="", encoding="utf-8") as fh:
         reader = csv.reader(fh)
         header = [name.split(" [", 1)[0] for name in next(reader)]
-        return [{name: "" if cell == "" and UNITS.get(name) == "-" else _parse(cell)
-                 for name, cell in zip(header, line)} for line in reader]
+        rows = []
+        for line in reader:
+            rows.append(filled({name: cell if name in text else _parse(cell) for name, cell in zip(header, line)}))
+        return rows
 
 
 def _parse(cell: str):
