@@ -74,6 +74,7 @@ def tabled_row(row: dict) -> dict:
     """A row read from an earlier table, with this tool's extra columns where that table lacks them."""
     for name in EXTRA:
         row.setdefault(name, "" if name == "label_counts" else math.nan)
+    for name in ("wavelength_p25", "wavelength_p75"):  # printed as numbers; the rest go through as_float
         if row[name] is None:
             row[name] = math.nan
     return row
