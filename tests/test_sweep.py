@@ -598,15 +598,22 @@ def test_report_of_a_sweep_folder_has_both_figures_the_table_and_the_failures(sw
 
 
 def test_cycle_peak_skips_the_first_cycle_and_takes_the_median_of_the_cycles_peaks():
-    from warpdem.sweep.results import cycle_peak, temporal_majority
+    from warpdem.sweep.results import cycle_maxima, cycle_peak, temporal_majority
 
     f = 40.0
-    t = np.arange(0, 4.5 / f, 1 / (32 * f))  # 4.5 cycles, 32 samples a cycle
+    t = np.arange(1, 4.5 * 32 + 1) / (32 * f)  # 4.5 cycles, 32 samples a cycle, each at its interval's end
     v = np.ones_like(t)
     v[3] = 100.0                               # the initial drop, cycle 0
     v[32 + 5], v[64 + 7], v[96 + 1] = 3.0, 5.0, 4.0   # peaks of the whole cycles 1-3
     v[-1] = 50.0                               # the partial last cycle is left out
+    v[31] = 60.0                               # the interval that ends at cycle 1 belongs to cycle 0
     assert cycle_peak(t, v, f) == 4.0
+    # a run that ends at a cycle's end: its last cycle is whole, whether the last sample's time is
+    # a rounding error before or after the end
+    for late in (-1e-9, 0.0, 1e-9):
+        whole = np.arange(1, 4 * 32 + 1) / (32 * f)
+        whole[-1] += late / f
+        assert len(cycle_maxima(whole, np.ones_like(whole), f, 0)) == 4
     assert cycle_peak(t[:80], v[:80], f) == 100.0  # under two whole cycles after the first: the largest sample
     assert cycle_peak(t, v, f, first=2) == 4.5  # cycles 2 and 3 only
     from warpdem.sweep.results import peak_cycles_from

@@ -143,13 +143,18 @@ def cycle_peak(time, values, frequency, first: int = 1) -> float:
 
 
 def cycle_maxima(time, values, frequency, first: int = 1) -> np.ndarray:
-    """Each whole drive cycle's largest sample (samples at ``time`` [s], drive ``frequency`` [Hz]),
-    cycles ``first`` on; the last cycle, which may be partial, is left out."""
+    """Each whole drive cycle's largest sample, cycles ``first`` on. ``time`` [s]: each sample's
+    time, the end of the interval it covers (``StatisticsRecorder``'s series); a sample belongs to
+    the cycle holding its interval's midpoint (as ``StatisticsRecorder.cycle_peaks``), and a
+    cycle is whole when the samples reach its end (within half an interval), so a run's last
+    cycle counts whether its last sample falls a rounding error before or after the cycle's end."""
     t, v = np.asarray(time, float), np.asarray(values, float)
     if not len(v):
         return np.zeros(0)
-    cycle = np.floor(t * frequency + 1e-9).astype(int)
-    return np.array([v[cycle == c].max() for c in range(int(first), int(cycle.max())) if np.any(cycle == c)])
+    interval = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
+    cycle = np.floor((t - 0.5 * interval) * frequency).astype(int)
+    end = int(np.floor((t[-1] + 0.5 * interval) * frequency))  # cycles before this one are whole
+    return np.array([v[cycle == c].max() for c in range(int(first), end) if np.any(cycle == c)])
 
 
 def temporal_label(summary: dict) -> str:
