@@ -13,9 +13,10 @@ History (docs/analysis.md has the details):
 2. 2026-12-18, session 12: temporal responses of landings in drive cycles (``landing_interval``),
    so a layer landing every other cycle that inverts at each landing reads f/4, not f/2;
 3. 2026-12-18, session 13: the sweep row's collision-frequency and dissipated-power peaks over
-   the cycles from the analysis's ``from_cycle`` on (they took every cycle from cycle 1), each
-   sample in the cycle of its interval's midpoint, the run's last cycle counted when whole.
+   the cycles from the analysis's ``from_cycle`` on (they took every cycle from cycle 1);
+4. 2026-12-18, session 13: those peaks with each sample in the cycle of its interval's midpoint,
+   and the run's last cycle counted when whole.
 """
 
 #: The current analysis revision.
-REVISION = 3
+REVISION = 4
