@@ -155,7 +155,7 @@ def main(argv=None) -> int:
     p.add_argument("runs", nargs="+", help="run folders with statistics; the first is the reference (mono)")
     p.add_argument("--from-cycle", type=float, default=4.0)
     p.add_argument("--window", type=int, default=1,
-                   help="peaks over this many cycles (2 for period-doubled layers); the row's 'cycles' counts windows")
+                   help="peaks over this many cycles (2 for period-doubled layers); the column 'windows' counts them")
     p.add_argument("--csv", type=Path)
     p.add_argument("--png", type=Path)
     args = p.parse_args(argv)
