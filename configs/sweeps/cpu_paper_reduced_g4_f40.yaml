@@ -6,7 +6,7 @@
 # spring of the CPU studies (E = 1e6 Pa, dt = t_c/20) and statistics on, for 10 cycles: the
 # collision-frequency and dissipated-power peaks relative to mono (the paper's Figs. 22-24) and
 # the segregation profiles. The cell holds about one hexagon wavelength, so it says nothing about
-# patterns. About 4 min (mono) and 20 min (binary, ternary) on one CPU core.
+# patterns. About 10 min (mono) and 40 min (binary, ternary) a point, two at a time on 2 cores.
 # Results: docs/validation.md section 4.
 #   warpdem sweep configs/sweeps/cpu_paper_reduced_g4_f40.yaml --workers 2 --out SWEEP
 name: cpu_paper_reduced_g4_f40
