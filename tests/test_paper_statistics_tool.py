@@ -48,8 +48,9 @@ def test_peaks_deltas_and_species_heights(layers, tmp_path):
     for row, run in ((mono, layers["mono"]), (ternary, layers["ternary"])):
         with Trajectory(run) as traj:
             _, t, v, _ = traj.observable("statistics/pair_collision_frequency")
-        # cycles 1 and 2 are whole and counted (--from-cycle 0 still leaves out cycle 0, the drop; 3 is partial)
-        cycle = np.floor(t * 400.0 + 1e-9)
+        # cycles 1 and 2 are whole and counted (--from-cycle 0 still leaves out cycle 0, the drop; 3 is
+        # partial); a sample (its time: its interval's end) belongs to the cycle of its interval's midpoint
+        cycle = np.floor((t - 0.5 * np.median(np.diff(t))) * 400.0)
         maxima = [v[cycle == c].max() for c in (1, 2)]
         assert int(row["windows"]) == 2 and int(row["window"]) == 1
         peak = float(row["collision_peak_per_s"])
