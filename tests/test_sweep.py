@@ -615,6 +615,12 @@ def test_cycle_peak_skips_the_first_cycle_and_takes_the_median_of_the_cycles_pea
         whole[-1] += late / f
         assert len(cycle_maxima(whole, np.ones_like(whole), f, 0)) == 4
     assert cycle_peak(t[:80], v[:80], f) == 100.0  # under two whole cycles after the first: the largest sample
+    # a series that starts late: the cycles before its first sample are left out
+    assert len(cycle_maxima(t[64:], v[64:], f, 1)) == 2  # cycles 2 and 3
+    # samples sparser than one a cycle leave cycles empty: refused, not skipped (windows would shift)
+    sparse = np.arange(1, 9) * 1.5 / f
+    with pytest.raises(ValueError, match="no sample in drive cycle"):
+        cycle_maxima(sparse, np.ones_like(sparse), f, 1)
     assert cycle_peak(t, v, f, first=2) == 4.5  # cycles 2 and 3 only
     from warpdem.sweep.results import peak_cycles_from
     assert [peak_cycles_from(c) for c in (0.0, 0.5, 1.0, 4.0, 4.2)] == [1, 1, 1, 4, 5]

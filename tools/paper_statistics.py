@@ -82,9 +82,9 @@ def measure(run_dir: Path, from_cycle: float, window: int = 1) -> tuple[dict, di
             raise ValueError(f"{run_dir}: fewer than two whole windows of {window} cycles from cycle {first} on")
         windows.add(len(peaks))
         unit = "per_s" if key == "collision" else "w"
-        row[f"{key}_peak_{unit}"] = float(np.median(peaks))  # window 1: as cycle_peak(..., first=first)
+        peak = float(np.median(peaks))  # window 1: as cycle_peak(..., first=first)
+        row[f"{key}_peak_{unit}"], row[f"{key}_peak_per_particle_{unit}"] = peak, peak / n
         row[f"{key}_peak_min"], row[f"{key}_peak_max"] = float(peaks.min()), float(peaks.max())
-        row[f"{key}_peak_per_particle_{unit}"] = float(np.median(peaks)) / n
     row["windows"] = min(windows)
     # each species by its diameter (species ids follow the config's order, not size)
     sizes = {int(k): float(d[species == k].mean()) for k in np.unique(species)}

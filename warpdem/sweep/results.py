@@ -147,14 +147,23 @@ def cycle_maxima(time, values, frequency, first: int = 1) -> np.ndarray:
     time, the end of the interval it covers (``StatisticsRecorder``'s series); a sample belongs to
     the cycle holding its interval's midpoint (as ``StatisticsRecorder.cycle_peaks``), and a
     cycle is whole when the samples reach its end (within half an interval), so a run's last
-    cycle counts whether its last sample falls a rounding error before or after the cycle's end."""
+    cycle counts whether its last sample falls a rounding error before or after the cycle's end.
+    Cycles before the first sample are left out; a cycle without a sample between sampled ones
+    (samples sparser than one a cycle) raises ``ValueError``, as it would shift every later cycle
+    of a window of several (``tools/paper_statistics.py``)."""
     t, v = np.asarray(time, float), np.asarray(values, float)
     if not len(v):
         return np.zeros(0)
     interval = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
     cycle = np.floor((t - 0.5 * interval) * frequency).astype(int)
     end = int(np.floor((t[-1] + 0.5 * interval) * frequency))  # cycles before this one are whole
-    return np.array([v[cycle == c].max() for c in range(int(first), end) if np.any(cycle == c)])
+    cycles = range(max(int(first), int(cycle.min())), end)
+    empty = [c for c in cycles if not np.any(cycle == c)]
+    if empty:
+        raise ValueError(f"cycle_maxima: no sample in drive cycle {empty[0]} (of {len(empty)} empty cycles): "
+                         f"the series is sampled every {interval:.3g} s, sparser than one sample a cycle "
+                         f"({1.0 / frequency:.3g} s)")
+    return np.array([v[cycle == c].max() for c in cycles])
 
 
 def temporal_label(summary: dict) -> str:
