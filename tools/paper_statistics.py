@@ -16,7 +16,11 @@ its Fig. 24 has total and per-particle power). At the last landing frame: each s
 (species ids follow the config's layer order, not size: in the paper's ternary layer 0 = 0.16 mm,
 2 = 0.12 mm, 1 = 0.08 mm), volume-weighted mean height over the floor [mm]
 (``warpdem.analysis.segregation_profile``) and the Lacey index of species 0 against the rest
-(``lacey_index_auto``; 0 segregated, 1 mixed). Nothing is written into the run folders.
+(``lacey_index_auto``; 0 segregated, 1 mixed). Lofted spheres: at each landing frame from the
+peaks' first cycle on, each species' share [%] of spheres whose centre is more than
+``LOFT_DEPTHS`` layer depths (h = sum N_i d_i of the config's layers) over the floor, the median
+over those landings: a layer that holds together has none; one whose grains fly apart (a granular
+gas) has many. Nothing is written into the run folders.
 ``--png``: the two series against drive cycle over the last two cycles, and each species' volume
 fraction against height at the last landing.
 """
@@ -41,7 +45,9 @@ COLUMNS = ["run", "particles", "mean_diameter_mm", "species_mm", "from_cycle", "
            "collision_peak_per_s", "collision_peak_min", "collision_peak_max", "collision_delta_pct",
            "collision_peak_per_particle_per_s",
            "power_peak_w", "power_peak_min", "power_peak_max", "power_delta_pct", "power_peak_per_particle_w",
-           "power_per_particle_delta_pct", "last_landing_cycle", "com_height_mm_by_species", "lacey_index"]
+           "power_per_particle_delta_pct", "last_landing_cycle", "com_height_mm_by_species", "lacey_index",
+           "landings_counted", "lofted_pct", "lofted_pct_by_species"]
+LOFT_DEPTHS = 3.0  # at a landing, a sphere centred higher than this many layer depths h over the floor is lofted
 
 
 def window_maxima(maxima, window: int) -> np.ndarray:
@@ -69,6 +75,8 @@ def measure(run_dir: Path, from_cycle: float, window: int = 1) -> tuple[dict, di
             _, t, v, _ = traj.observable(name)
             series[key] = (np.asarray(t, float), np.asarray(v, float))
         landings = np.flatnonzero(np.asarray(traj.kind) == 1)
+        counted = [i for i in landings if float(traj.time[i]) * frequency >= first]
+        heights = [np.asarray(traj.positions[i], float)[:, 2] for i in counted]  # over the floor, z = 0
         last = None if not len(landings) else (np.asarray(traj.positions[landings[-1]], float),
                                                 float(traj.time[landings[-1]]) * frequency)
         lengths = tuple(float(v) for v in np.asarray(traj.edges)[:2])
@@ -86,9 +94,15 @@ def measure(run_dir: Path, from_cycle: float, window: int = 1) -> tuple[dict, di
         row[f"{key}_peak_{unit}"], row[f"{key}_peak_per_particle_{unit}"] = peak, peak / n
         row[f"{key}_peak_min"], row[f"{key}_peak_max"] = float(peaks.min()), float(peaks.max())
     row["windows"] = min(windows)
+    depth = sum(float(layer["diameter"]) * int(layer["count"]) for layer in config.particles["layers"])
+    lofted = [z > LOFT_DEPTHS * depth for z in heights]
+    row["landings_counted"] = len(lofted)
     # each species by its diameter (species ids follow the config's order, not size)
     sizes = {int(k): float(d[species == k].mean()) for k in np.unique(species)}
     row["species_mm"] = " ".join(f"{k}:{sizes[k] * 1e3:.3g}" for k in sorted(sizes))
+    row["lofted_pct"] = 100.0 * float(np.median([f.mean() for f in lofted])) if lofted else math.nan
+    row["lofted_pct_by_species"] = " ".join(
+        f"{k}:{100.0 * float(np.median([f[species == k].mean() for f in lofted])):.1f}" for k in sorted(sizes)) if lofted else ""
     profile = None
     row["last_landing_cycle"] = math.nan if last is None else last[1]
     if last is not None and len(sizes) > 1:
@@ -128,7 +142,7 @@ def plot(rows, drawn, path):
         for ax, key, scale in ((axes[0], "collision", 1e-6), (axes[1], "power", 1e3)):
             t, v = d["series"][key]
             c = t * d["frequency"]
-            keep = c >= max(0.0, np.floor(c.max()) - 2.0)
+            keep = c >= max(0.0, np.round(c.max()) - 2.0)  # the last two cycles, whether the last sample ends one or not
             ax.plot(c[keep], v[keep] * scale, color=colour, lw=1.0, label=f"{row['run']} (N = {row['particles']})")
         if d["profile"] is not None:
             edges, fraction = d["profile"].z_edges, d["profile"].fraction
@@ -166,14 +180,15 @@ def main(argv=None) -> int:
     print(f"peaks over windows of {args.window} cycle(s) from cycle {args.from_cycle:g}")
     print(f"{'run':24s} {'N':>7s} {'windows':>7s} {'collisions/s (range)':>28s} {'delta':>7s} "
           f"{'power [W] (range)':>30s} {'delta':>7s} {'per particle [W]':>16s} {'delta':>7s}  Lacey  "
-          f"species [mm]: mean height [mm]")
+          f"species [mm]: mean height [mm]; lofted [%] (landings)")
     for r in rows:
         print(f"{r['run'][-24:]:24s} {r['particles']:7d} {r['windows']:7d} {r['collision_peak_per_s']:10.4g} "
               f"({r['collision_peak_min']:.3g}-{r['collision_peak_max']:.3g}) {r['collision_delta_pct']:+6.1f}% "
               f"{r['power_peak_w']:10.4g} ({r['power_peak_min']:.3g}-{r['power_peak_max']:.3g}) "
               f"{r['power_delta_pct']:+6.1f}% {r['power_peak_per_particle_w']:16.4g} "
               f"{r['power_per_particle_delta_pct']:+6.1f}%  {r['lacey_index']:5.2f}  "
-              f"{r['species_mm']}: {r['com_height_mm_by_species']}")
+              f"{r['species_mm']}: {r['com_height_mm_by_species']}; {r['lofted_pct']:.1f} "
+              f"({r['lofted_pct_by_species']}; {r['landings_counted']})")
     if args.csv:
         with open(args.csv, "w", newline="") as fh:
             writer = csv.DictWriter(fh, COLUMNS)
