@@ -80,17 +80,19 @@ def test_peaks_deltas_and_species_heights(layers, tmp_path, monkeypatch):
     assert sorted(item.split(":")[0] for item in ternary["lofted_pct_by_species"].split()) == ["0", "1", "2"]
     # at half a depth the upper half of the layer counts: each species' share, recomputed
     monkeypatch.setattr(paper_statistics, "LOFT_DEPTHS", 0.5)
-    row, _ = paper_statistics.measure(layers["ternary"], 0.0)
-    with Trajectory(layers["ternary"]) as traj:
-        species = np.asarray(traj.species)
-        kind, time = np.asarray(traj.kind), np.asarray(traj.time)
-        z = [np.asarray(traj.positions[i])[:, 2] for i in np.flatnonzero(kind == 1) if time[i] * 400.0 >= 1.0]
-    by_species = {k: float(v) for k, v in (item.split(":") for item in row["lofted_pct_by_species"].split())}
-    for k in (0, 1, 2):
-        expected = 100 * np.median([np.mean(h[species == k] > 0.5 * 2.25 * D) for h in z])
-        assert by_species[str(k)] == pytest.approx(expected, abs=0.06)  # printed to 0.1
-    assert by_species["1"] > 90 and by_species["0"] < 10  # the small grains on top, the large ones at the floor
-    assert 10 < row["lofted_pct"] < 90
+    for name, depth in (("mono", 2 * D), ("ternary", 2.25 * D)):
+        row, _ = paper_statistics.measure(layers[name], 0.0)
+        with Trajectory(layers[name]) as traj:
+            species = np.asarray(traj.species)
+            kind, time = np.asarray(traj.kind), np.asarray(traj.time)
+            z = [np.asarray(traj.positions[i])[:, 2] for i in np.flatnonzero(kind == 1) if time[i] * 400.0 >= 1.0]
+        assert row["lofted_pct"] == pytest.approx(100 * np.median([np.mean(h > 0.5 * depth) for h in z]), abs=1e-9)
+        assert 10 < row["lofted_pct"] < 90  # about the upper half
+        by_species = {k: float(v) for k, v in (item.split(":") for item in row["lofted_pct_by_species"].split())}
+        for k in np.unique(species):
+            expected = 100 * np.median([np.mean(h[species == k] > 0.5 * depth) for h in z])
+            assert by_species[str(k)] == pytest.approx(expected, abs=0.06)  # printed to 0.1
+    assert by_species["1"] > 90 and by_species["0"] < 10  # ternary: the small grains on top, the large ones at the floor
     with pytest.raises(ValueError, match="fewer than two whole windows of 2 cycles"):  # cycles 1-2: one window
         paper_statistics.main([str(layers["mono"]), str(layers["ternary"]), "--from-cycle", "0", "--window", "2"])
     assert paper_statistics.window_maxima([1.0, 5.0, 2.0, 4.0, 9.0], 2).tolist() == [5.0, 4.0]

@@ -615,12 +615,22 @@ def test_cycle_peak_skips_the_first_cycle_and_takes_the_median_of_the_cycles_pea
         whole[-1] += late / f
         assert len(cycle_maxima(whole, np.ones_like(whole), f, 0)) == 4
     assert cycle_peak(t[:80], v[:80], f) == 100.0  # under two whole cycles after the first: the largest sample
-    # a series that starts late: the cycles before its first sample are left out
-    assert len(cycle_maxima(t[64:], v[64:], f, 1)) == 2  # cycles 2 and 3
-    # samples sparser than one a cycle leave cycles empty: refused, not skipped (windows would shift)
-    sparse = np.arange(1, 9) * 1.5 / f
-    with pytest.raises(ValueError, match="no sample in drive cycle"):
-        cycle_maxima(sparse, np.ones_like(sparse), f, 1)
+    # a series that starts late: the cycles before its first sample are left out, and so is a cycle
+    # it covers only in part (here cycle 1 from its middle on)
+    assert cycle_maxima(t[64:], v[64:], f, 1).tolist() == [5.0, 4.0]  # cycles 2 and 3
+    assert cycle_maxima(t[48:], v[48:], f, 1).tolist() == [5.0, 4.0]
+    assert cycle_maxima(t[32:], v[32:], f, 1).tolist() == [3.0, 5.0, 4.0]  # cycle 1 from its start
+    with pytest.raises(ValueError, match="starts in drive cycle 1, after the start of cycle 1"):
+        cycle_maxima(t[48:], v[48:], f, 1, contiguous=True)
+    # a gap (cycle 2 missing): left out, or refused where windows of several cycles would shift
+    gap = (t < 2 / f) | (t > 3 / f)
+    assert cycle_maxima(t[gap], v[gap], f, 1).tolist() == [3.0, 4.0]
+    with pytest.raises(ValueError, match="no sample in drive cycle 2"):
+        cycle_maxima(t[gap], v[gap], f, 1, contiguous=True)
+    assert cycle_maxima(t, v, f, 1, contiguous=True).tolist() == [3.0, 5.0, 4.0]
+    sparse = np.arange(1, 9) * 1.5 / f  # samples sparser than one a cycle
+    with pytest.raises(ValueError, match="no sample in drive cycle 1"):
+        cycle_maxima(sparse, np.ones_like(sparse), f, 1, contiguous=True)
     assert cycle_peak(t, v, f, first=2) == 4.5  # cycles 2 and 3 only
     from warpdem.sweep.results import peak_cycles_from
     assert [peak_cycles_from(c) for c in (0.0, 0.5, 1.0, 4.0, 4.2)] == [1, 1, 1, 4, 5]

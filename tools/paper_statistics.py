@@ -17,10 +17,12 @@ its Fig. 24 has total and per-particle power). At the last landing frame: each s
 2 = 0.12 mm, 1 = 0.08 mm), volume-weighted mean height over the floor [mm]
 (``warpdem.analysis.segregation_profile``) and the Lacey index of species 0 against the rest
 (``lacey_index_auto``; 0 segregated, 1 mixed). Lofted spheres: at each landing frame from the
-peaks' first cycle on, each species' share [%] of spheres whose centre is more than
-``LOFT_DEPTHS`` layer depths (h = sum N_i d_i of the config's layers) over the floor, the median
-over those landings: a layer that holds together has none; one whose grains fly apart (a granular
-gas) has many. Nothing is written into the run folders.
+peaks' first cycle to the run's end (``landings_counted`` of them), the share [%] of spheres whose
+centre is more than ``LOFT_DEPTHS`` layer depths (h = sum N_i d_i of the config's layers; NaN
+without a layer recipe) over the floor, the median over those landings, of all spheres
+(``lofted_pct``) and of each species (``lofted_pct_by_species``): a layer that holds together
+has few; one whose grains fly apart (a granular gas) has many. Nothing is written into the run
+folders.
 ``--png``: the two series against drive cycle over the last two cycles, and each species' volume
 fraction against height at the last landing.
 """
@@ -85,7 +87,7 @@ def measure(run_dir: Path, from_cycle: float, window: int = 1) -> tuple[dict, di
            "from_cycle": from_cycle, "window": window}
     windows = set()
     for key, (t, v) in series.items():
-        peaks = window_maxima(cycle_maxima(t, v, frequency, first), window)
+        peaks = window_maxima(cycle_maxima(t, v, frequency, first, contiguous=True), window)
         if len(peaks) < 2:
             raise ValueError(f"{run_dir}: fewer than two whole windows of {window} cycles from cycle {first} on")
         windows.add(len(peaks))
@@ -94,9 +96,10 @@ def measure(run_dir: Path, from_cycle: float, window: int = 1) -> tuple[dict, di
         row[f"{key}_peak_{unit}"], row[f"{key}_peak_per_particle_{unit}"] = peak, peak / n
         row[f"{key}_peak_min"], row[f"{key}_peak_max"] = float(peaks.min()), float(peaks.max())
     row["windows"] = min(windows)
-    depth = sum(float(layer["diameter"]) * int(layer["count"]) for layer in config.particles["layers"])
-    lofted = [z > LOFT_DEPTHS * depth for z in heights]
-    row["landings_counted"] = len(lofted)
+    recipe = (config.particles or {}).get("layers") or []  # h = sum N_i d_i; none: no lofted share
+    depth = sum(float(layer["diameter"]) * int(layer["count"]) for layer in recipe)
+    lofted = [z > LOFT_DEPTHS * depth for z in heights] if depth > 0 else []
+    row["landings_counted"] = len(heights)
     # each species by its diameter (species ids follow the config's order, not size)
     sizes = {int(k): float(d[species == k].mean()) for k in np.unique(species)}
     row["species_mm"] = " ".join(f"{k}:{sizes[k] * 1e3:.3g}" for k in sorted(sizes))
@@ -142,7 +145,8 @@ def plot(rows, drawn, path):
         for ax, key, scale in ((axes[0], "collision", 1e-6), (axes[1], "power", 1e3)):
             t, v = d["series"][key]
             c = t * d["frequency"]
-            keep = c >= max(0.0, np.round(c.max()) - 2.0)  # the last two cycles, whether the last sample ends one or not
+            half = 0.5 * float(np.median(np.diff(c))) if len(c) > 1 else 0.0
+            keep = c >= max(0.0, np.floor(c.max() + half) - 2.0)  # the last two whole cycles (and a partial one after them)
             ax.plot(c[keep], v[keep] * scale, color=colour, lw=1.0, label=f"{row['run']} (N = {row['particles']})")
         if d["profile"] is not None:
             edges, fraction = d["profile"].z_edges, d["profile"].fraction

@@ -2,10 +2,10 @@
 # at 20 Hz (configs/paper_*_g6_f60.yaml, paper_*_g2.9_f20.yaml), with the mono, binary and ternary
 # layers in the cell of cpu_paper_reduced_g4_f40.yaml (periodic 4.032 x 4.032 mm, the paper's row
 # spacings; 4,375 / 13,125 / 12,642 spheres), its soft spring (E = 1e6 Pa, dt = t_c/20) and
-# statistics on. 10 cycles at 60 Hz as at 40 Hz; 8 at 20 Hz (each cycle costs 2x a 40 Hz one).
+# statistics on. 10 cycles at 60 Hz as at 40 Hz; 8 at 20 Hz (each cycle has 2x the steps of a 40 Hz one).
 # The cell holds less than one wavelength at 20 Hz: it says nothing about patterns. The layer
 # recipes are the YAML anchors below (bottom to top). Run order: the long points first.
-# About 100 min for the six, two at a time on 2 cores. Results: docs/validation.md section 4.
+# 63 min for the six (2026-12-18), two at a time on 2 cores. Results: docs/validation.md section 4.
 #   warpdem sweep configs/sweeps/cpu_paper_reduced_other.yaml --workers 2 --out SWEEP
 name: cpu_paper_reduced_other
 base: ../paper_mono_g4_f40.yaml

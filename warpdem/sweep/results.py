@@ -142,28 +142,36 @@ def cycle_peak(time, values, frequency, first: int = 1) -> float:
     return float(v.max())
 
 
-def cycle_maxima(time, values, frequency, first: int = 1) -> np.ndarray:
+def cycle_maxima(time, values, frequency, first: int = 1, contiguous: bool = False) -> np.ndarray:
     """Each whole drive cycle's largest sample, cycles ``first`` on. ``time`` [s]: each sample's
     time, the end of the interval it covers (``StatisticsRecorder``'s series); a sample belongs to
-    the cycle holding its interval's midpoint (as ``StatisticsRecorder.cycle_peaks``), and a
-    cycle is whole when the samples reach its end (within half an interval), so a run's last
-    cycle counts whether its last sample falls a rounding error before or after the cycle's end.
-    Cycles before the first sample are left out; a cycle without a sample between sampled ones
-    (samples sparser than one a cycle) raises ``ValueError``, as it would shift every later cycle
-    of a window of several (``tools/paper_statistics.py``)."""
+    the cycle holding its interval's midpoint (as ``StatisticsRecorder.cycle_peaks``). A cycle is
+    whole when the samples cover it from its start to its end, each within half an interval: a
+    run's last cycle counts whether its last sample falls a rounding error before or after the
+    cycle's end, and a series that starts mid-cycle leaves that cycle out, as it leaves out the
+    cycles before its first sample. Cycles without a sample (a gap in the series, or samples
+    sparser than one a cycle) are left out, unless ``contiguous``: then (for windows of several
+    cycles, ``tools/paper_statistics.py``, which a missing cycle would shift) a series that does
+    not cover cycle ``first`` from its start, or that misses a cycle, raises ``ValueError``."""
     t, v = np.asarray(time, float), np.asarray(values, float)
     if not len(v):
         return np.zeros(0)
     interval = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
     cycle = np.floor((t - 0.5 * interval) * frequency).astype(int)
+    start = int(math.ceil((t[0] - 1.5 * interval) * frequency - 1e-9))  # the first cycle covered from its start
     end = int(np.floor((t[-1] + 0.5 * interval) * frequency))  # cycles before this one are whole
-    cycles = range(max(int(first), int(cycle.min())), end)
-    empty = [c for c in cycles if not np.any(cycle == c)]
-    if empty:
-        raise ValueError(f"cycle_maxima: no sample in drive cycle {empty[0]} (of {len(empty)} empty cycles): "
-                         f"the series is sampled every {interval:.3g} s, sparser than one sample a cycle "
-                         f"({1.0 / frequency:.3g} s)")
-    return np.array([v[cycle == c].max() for c in cycles])
+    cycles = range(max(int(first), start), end)
+    present = [c for c in cycles if np.any(cycle == c)]
+    if contiguous:
+        if start > int(first):
+            raise ValueError(f"cycle_maxima: the series starts in drive cycle {start - 1}, after the start of "
+                             f"cycle {int(first)}")
+        missing = sorted(set(cycles) - set(present))
+        if missing:
+            raise ValueError(f"cycle_maxima: no sample in drive cycle {missing[0]} ({len(missing)} such cycles; "
+                             f"a sample every {interval:.3g} s, a drive period of {1.0 / frequency:.3g} s): "
+                             f"a gap in the series")
+    return np.array([v[cycle == c].max() for c in present])
 
 
 def temporal_label(summary: dict) -> str:
