@@ -20,9 +20,10 @@ its Fig. 24 has total and per-particle power). At the last landing frame: each s
 peaks' first cycle to the run's end (``landings_counted`` of them), the share [%] of spheres whose
 centre is more than ``LOFT_DEPTHS`` layer depths (h = sum N_i d_i of the config's layers; NaN
 without a layer recipe) over the floor, the median over those landings, of all spheres
-(``lofted_pct``) and of each species (``lofted_pct_by_species``): a layer that holds together
-has few; one whose grains fly apart (a granular gas) has many. Nothing is written into the run
-folders.
+(``lofted_pct``) and of each species (``lofted_pct_by_species``). A landing frame is taken just
+after the first touch-down (docs/output.md), so this measures how stretched in height the layer
+arrives: a compact layer has few lofted spheres, a layer that flies stretched to several depths
+(or with grains bouncing high above it) many. Nothing is written into the run folders.
 ``--png``: the two series against drive cycle over the last two cycles, and each species' volume
 fraction against height at the last landing.
 """
