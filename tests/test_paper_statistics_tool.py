@@ -70,22 +70,24 @@ def test_peaks_deltas_and_species_heights(layers, tmp_path, monkeypatch):
     assert float(ternary["last_landing_cycle"]) > 1.0
     # lofted spheres: at Gamma 2.5 the layers hold together at their landings (none above 3 h);
     # the share is the median over the landings counted, recomputed here from the frames
-    for row, run, depth in ((mono, layers["mono"], 2 * D), (ternary, layers["ternary"], 2.25 * D)):
-        with Trajectory(run) as traj:
+    depths = {"mono": 2 * D, "ternary": 2.25 * D}
+    heights, species_of = {}, {}
+    for name in depths:
+        with Trajectory(layers[name]) as traj:
             kind, time = np.asarray(traj.kind), np.asarray(traj.time)
-            frames = [i for i in np.flatnonzero(kind == 1) if time[i] * 400.0 >= 1.0]
-            shares = [np.mean(np.asarray(traj.positions[i])[:, 2] > 3.0 * depth) for i in frames]
-        assert int(row["landings_counted"]) == len(frames) >= 1
+            frames = [i for i in np.flatnonzero(kind == 1) if time[i] * 400.0 >= 1.0]  # from cycle 1 on
+            heights[name] = [np.asarray(traj.positions[i])[:, 2] for i in frames]
+            species_of[name] = np.asarray(traj.species)
+    for row, name in ((mono, "mono"), (ternary, "ternary")):
+        shares = [np.mean(z > 3.0 * depths[name]) for z in heights[name]]
+        assert int(row["landings_counted"]) == len(heights[name]) >= 1
         assert float(row["lofted_pct"]) == pytest.approx(100 * np.median(shares), abs=1e-9) and float(row["lofted_pct"]) < 1.0
     assert sorted(item.split(":")[0] for item in ternary["lofted_pct_by_species"].split()) == ["0", "1", "2"]
     # at half a depth the upper half of the layer counts: each species' share, recomputed
     monkeypatch.setattr(paper_statistics, "LOFT_DEPTHS", 0.5)
-    for name, depth in (("mono", 2 * D), ("ternary", 2.25 * D)):
+    for name, depth in depths.items():
         row, _ = paper_statistics.measure(layers[name], 0.0)
-        with Trajectory(layers[name]) as traj:
-            species = np.asarray(traj.species)
-            kind, time = np.asarray(traj.kind), np.asarray(traj.time)
-            z = [np.asarray(traj.positions[i])[:, 2] for i in np.flatnonzero(kind == 1) if time[i] * 400.0 >= 1.0]
+        z, species = heights[name], species_of[name]
         assert row["lofted_pct"] == pytest.approx(100 * np.median([np.mean(h > 0.5 * depth) for h in z]), abs=1e-9)
         assert 10 < row["lofted_pct"] < 90  # about the upper half
         by_species = {k: float(v) for k, v in (item.split(":") for item in row["lofted_pct_by_species"].split())}

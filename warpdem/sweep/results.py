@@ -160,18 +160,21 @@ def cycle_maxima(time, values, frequency, first: int = 1, contiguous: bool = Fal
     cycle = np.floor((t - 0.5 * interval) * frequency).astype(int)
     start = int(math.ceil((t[0] - 1.5 * interval) * frequency - 1e-9))  # the first cycle covered from its start
     end = int(np.floor((t[-1] + 0.5 * interval) * frequency))  # cycles before this one are whole
-    cycles = range(max(int(first), start), end)
-    present = [c for c in cycles if np.any(cycle == c)]
+    lo = max(int(first), start)
+    keep = (cycle >= lo) & (cycle < end)
+    present, slot = np.unique(cycle[keep], return_inverse=True)  # the whole cycles with samples, in order
+    maxima = np.full(len(present), -np.inf)
+    np.maximum.at(maxima, slot, v[keep])
     if contiguous:
         if start > int(first):
             raise ValueError(f"cycle_maxima: the series starts in drive cycle {start - 1}, after the start of "
                              f"cycle {int(first)}")
-        missing = sorted(set(cycles) - set(present))
+        missing = sorted(set(range(lo, end)) - set(present.tolist()))
         if missing:
             raise ValueError(f"cycle_maxima: no sample in drive cycle {missing[0]} ({len(missing)} such cycles; "
                              f"a sample every {interval:.3g} s, a drive period of {1.0 / frequency:.3g} s): "
                              f"a gap in the series")
-    return np.array([v[cycle == c].max() for c in present])
+    return maxima
 
 
 def temporal_label(summary: dict) -> str:
