@@ -95,6 +95,17 @@ def test_peaks_deltas_and_species_heights(layers, tmp_path, monkeypatch):
             expected = 100 * np.median([np.mean(h[species == k] > 0.5 * depth) for h in z])
             assert by_species[str(k)] == pytest.approx(expected, abs=0.06)  # printed to 0.1
     assert by_species["1"] > 90 and by_species["0"] < 10  # ternary: the small grains on top, the large ones at the floor
+    # the most compact frame of each whole cycle (1 and 2; the run ends at 3.1): its share at half a
+    # depth, the median over the two cycles, recomputed from every frame of the cycle (frames fall
+    # on steps, so one at a cycle's start may sit a step before it)
+    for name, depth in depths.items():
+        with Trajectory(layers[name]) as traj:
+            c = np.asarray(traj.time) * 400.0
+            smallest = [min(np.mean(np.asarray(traj.positions[i])[:, 2] > 0.5 * depth)
+                            for i in np.flatnonzero((c >= k - 1e-3) & (c < k + 1 - 1e-3))) for k in (1, 2)]
+        row, _ = paper_statistics.measure(layers[name], 0.0)
+        assert row["compact_cycles"] == 2
+        assert row["compact_lofted_pct"] == pytest.approx(100 * np.median(smallest), abs=1e-9)
     with pytest.raises(ValueError, match="fewer than two whole windows of 2 cycles"):  # cycles 1-2: one window
         paper_statistics.main([str(layers["mono"]), str(layers["ternary"]), "--from-cycle", "0", "--window", "2"])
     assert paper_statistics.window_maxima([1.0, 5.0, 2.0, 4.0, 9.0], 2).tolist() == [5.0, 4.0]

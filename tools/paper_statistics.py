@@ -23,7 +23,10 @@ without a layer recipe) over the floor, the median over those landings, of all s
 (``lofted_pct``) and of each species (``lofted_pct_by_species``). A landing frame is taken just
 after the first touch-down (docs/output.md), so this measures how stretched in height the layer
 arrives: a compact layer has few lofted spheres, a layer that flies stretched to several depths
-(or with grains bouncing high above it) many. Nothing is written into the run folders.
+(or with grains bouncing high above it) many. ``compact_lofted_pct``: the same share at each
+whole cycle's most compact frame (the smallest share among its phase and landing frames; docs/output.md),
+the median over those ``compact_cycles``: a layer stretched only in flight has a small one, a
+layer that stays dilute (a gas) a large one. Nothing is written into the run folders.
 ``--png``: the two series against drive cycle over the last two cycles, and each species' volume
 fraction against height at the last landing.
 """
@@ -49,7 +52,7 @@ COLUMNS = ["run", "particles", "mean_diameter_mm", "species_mm", "from_cycle", "
            "collision_peak_per_particle_per_s",
            "power_peak_w", "power_peak_min", "power_peak_max", "power_delta_pct", "power_peak_per_particle_w",
            "power_per_particle_delta_pct", "last_landing_cycle", "com_height_mm_by_species", "lacey_index",
-           "landings_counted", "lofted_pct", "lofted_pct_by_species"]
+           "landings_counted", "lofted_pct", "lofted_pct_by_species", "compact_cycles", "compact_lofted_pct"]
 LOFT_DEPTHS = 3.0  # at a landing, a sphere centred higher than this many layer depths h over the floor is lofted
 
 
@@ -77,9 +80,13 @@ def measure(run_dir: Path, from_cycle: float, window: int = 1) -> tuple[dict, di
                 raise ValueError(f"{run_dir}: no {name} series (run it with statistics: true)")
             _, t, v, _ = traj.observable(name)
             series[key] = (np.asarray(t, float), np.asarray(v, float))
-        landings = np.flatnonzero(np.asarray(traj.kind) == 1)
-        counted = [i for i in landings if float(traj.time[i]) * frequency >= first]
-        heights = [np.asarray(traj.positions[i], float)[:, 2] for i in counted]  # over the floor, z = 0
+        kind, cycle_of = np.asarray(traj.kind), np.asarray(traj.time, float) * frequency
+        steps = np.asarray(traj.step, float)
+        step_cycles = float(cycle_of[-1] / steps[-1]) if len(steps) and steps[-1] > 0 else 0.0  # one step [cycles]
+        landings = np.flatnonzero(kind == 1)
+        # every frame from the peaks' first cycle on: heights over the floor (z = 0)
+        framed = np.flatnonzero(cycle_of >= first)
+        heights = {int(i): np.asarray(traj.positions[i], float)[:, 2] for i in framed}
         last = None if not len(landings) else (np.asarray(traj.positions[landings[-1]], float),
                                                 float(traj.time[landings[-1]]) * frequency)
         lengths = tuple(float(v) for v in np.asarray(traj.edges)[:2])
@@ -99,8 +106,18 @@ def measure(run_dir: Path, from_cycle: float, window: int = 1) -> tuple[dict, di
     row["windows"] = min(windows)
     recipe = (config.particles or {}).get("layers") or []  # h = sum N_i d_i; none: no lofted share
     depth = sum(float(layer["diameter"]) * int(layer["count"]) for layer in recipe)
-    lofted = [z > LOFT_DEPTHS * depth for z in heights] if depth > 0 else []
-    row["landings_counted"] = len(heights)
+    lofted = [heights[i] > LOFT_DEPTHS * depth for i in landings if i in heights] if depth > 0 else []
+    row["landings_counted"] = len(lofted) if depth > 0 else sum(i in heights for i in landings)
+    # each whole cycle's most compact frame (its smallest lofted share, phase and landing frames
+    # alike); a cycle is whole when a frame at or after its end exists
+    # frames fall on steps: one within a step of a cycle's start opens that cycle
+    index = np.floor(cycle_of + step_cycles + 1e-12).astype(int)
+    whole = range(first, int(index.max()) if len(index) else first)
+    per_cycle = [[float(np.mean(heights[i] > LOFT_DEPTHS * depth)) for i in framed if index[i] == c]
+                 for c in whole] if depth > 0 else []
+    compact = [min(shares) for shares in per_cycle if shares]
+    row["compact_cycles"] = len(compact)
+    row["compact_lofted_pct"] = 100.0 * float(np.median(compact)) if compact else math.nan
     # each species by its diameter (species ids follow the config's order, not size)
     sizes = {int(k): float(d[species == k].mean()) for k in np.unique(species)}
     row["species_mm"] = " ".join(f"{k}:{sizes[k] * 1e3:.3g}" for k in sorted(sizes))
@@ -185,7 +202,7 @@ def main(argv=None) -> int:
     print(f"peaks over windows of {args.window} cycle(s) from cycle {args.from_cycle:g}")
     print(f"{'run':24s} {'N':>7s} {'windows':>7s} {'collisions/s (range)':>28s} {'delta':>7s} "
           f"{'power [W] (range)':>30s} {'delta':>7s} {'per particle [W]':>16s} {'delta':>7s}  Lacey  "
-          f"species [mm]: mean height [mm]; lofted [%] (landings)")
+          f"species [mm]: mean height [mm]; lofted [%] (landings); at the most compact frame [%] (cycles)")
     for r in rows:
         print(f"{r['run'][-24:]:24s} {r['particles']:7d} {r['windows']:7d} {r['collision_peak_per_s']:10.4g} "
               f"({r['collision_peak_min']:.3g}-{r['collision_peak_max']:.3g}) {r['collision_delta_pct']:+6.1f}% "
@@ -193,7 +210,7 @@ def main(argv=None) -> int:
               f"{r['power_delta_pct']:+6.1f}% {r['power_peak_per_particle_w']:16.4g} "
               f"{r['power_per_particle_delta_pct']:+6.1f}%  {r['lacey_index']:5.2f}  "
               f"{r['species_mm']}: {r['com_height_mm_by_species']}; {r['lofted_pct']:.1f} "
-              f"({r['lofted_pct_by_species']}; {r['landings_counted']})")
+              f"({r['lofted_pct_by_species']}; {r['landings_counted']}); {r['compact_lofted_pct']:.1f} ({r['compact_cycles']})")
     if args.csv:
         with open(args.csv, "w", newline="") as fh:
             writer = csv.DictWriter(fh, COLUMNS)
