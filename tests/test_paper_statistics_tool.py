@@ -106,6 +106,19 @@ def test_peaks_deltas_and_species_heights(layers, tmp_path, monkeypatch):
         row, _ = paper_statistics.measure(layers[name], 0.0)
         assert row["compact_cycles"] == 2
         assert row["compact_lofted_pct"] == pytest.approx(100 * np.median(smallest), abs=1e-9)
+    # --until-cycle: the run read as if it had ended there. Until 3 the same two whole cycles and
+    # the landings before cycle 3; until 2 only cycle 1, too few for a median of windows
+    monkeypatch.setattr(paper_statistics, "LOFT_DEPTHS", 3.0)
+    for name in depths:
+        full, _ = paper_statistics.measure(layers[name], 0.0)
+        cut, _ = paper_statistics.measure(layers[name], 0.0, until_cycle=3)
+        for key in ("collision_peak_per_s", "power_peak_w", "windows", "compact_cycles", "compact_lofted_pct"):
+            assert cut[key] == full[key], key
+        with Trajectory(layers[name]) as traj:
+            before = [c for k, c in zip(traj.kind, np.asarray(traj.time) * 400.0) if k == 1 and 1.0 <= c < 3.0]
+        assert cut["landings_counted"] == len(before) and cut["last_landing_cycle"] == pytest.approx(before[-1])
+        with pytest.raises(ValueError, match="fewer than two whole windows of 1 cycles"):
+            paper_statistics.measure(layers[name], 0.0, until_cycle=2)
     with pytest.raises(ValueError, match="fewer than two whole windows of 2 cycles"):  # cycles 1-2: one window
         paper_statistics.main([str(layers["mono"]), str(layers["ternary"]), "--from-cycle", "0", "--window", "2"])
     assert paper_statistics.window_maxima([1.0, 5.0, 2.0, 4.0, 9.0], 2).tolist() == [5.0, 4.0]

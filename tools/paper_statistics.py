@@ -2,7 +2,7 @@
 Figs. 22-24 and its segregation profiles), from run folders with statistics on.
 
     python tools/paper_statistics.py MONO BINARY TERNARY --from-cycle 4 [--window 2] \
-        [--csv OUT.csv] [--png OUT.png]
+        [--until-cycle U] [--csv OUT.csv] [--png OUT.png]
 
 The first run is the reference (the mono layer). For each run, over the whole drive cycles from
 ``--from-cycle`` on (rounded up; never cycle 0, the lattice's drop): the median and range of each
@@ -26,7 +26,9 @@ arrives: a compact layer has few lofted spheres, a layer that flies stretched to
 (or with grains bouncing high above it) many. ``compact_lofted_pct``: the same share at each
 whole cycle's most compact frame (the smallest share among its phase and landing frames; docs/output.md),
 the median over those ``compact_cycles``: a layer stretched only in flight has a small one, a
-layer that stays dilute (a gas) a large one. Nothing is written into the run folders.
+layer that stays dilute (a gas) a large one. ``--until-cycle U``: everything from drive cycle U
+on is left out (series, frames, the last landing), to compare runs of different lengths over the
+same cycles. Nothing is written into the run folders.
 ``--png``: the two series against drive cycle over the last two cycles, and each species' volume
 fraction against height at the last landing.
 """
@@ -63,10 +65,11 @@ def window_maxima(maxima, window: int) -> np.ndarray:
     return m[:whole].reshape(-1, window).max(axis=1)
 
 
-def measure(run_dir: Path, from_cycle: float, window: int = 1) -> tuple[dict, dict]:
+def measure(run_dir: Path, from_cycle: float, window: int = 1, until_cycle: int | None = None) -> tuple[dict, dict]:
     """(row, drawn): the run's row (without the deltas) and what the figure draws. ``window``:
     peaks over that many cycles (2 for a period-doubled layer, whose cycles alternate strong and
-    weak impacts)."""
+    weak impacts). ``until_cycle``: only what comes before that drive cycle counts (series samples,
+    frames, the last landing), as if the run had ended there; None: the whole run."""
     from_cycle = check_from_cycle(from_cycle)
     first = peak_cycles_from(from_cycle)
     config = load_config(Path(run_dir) / "config.yaml")
@@ -79,13 +82,21 @@ def measure(run_dir: Path, from_cycle: float, window: int = 1) -> tuple[dict, di
             if name not in set(traj.observable_names()):
                 raise ValueError(f"{run_dir}: no {name} series (run it with statistics: true)")
             _, t, v, _ = traj.observable(name)
-            series[key] = (np.asarray(t, float), np.asarray(v, float))
+            t, v = np.asarray(t, float), np.asarray(v, float)
+            if until_cycle is not None and len(t) > 1:  # a sample counts in the cycle of its interval's midpoint
+                keep = (t - 0.5 * float(np.median(np.diff(t)))) * frequency < until_cycle
+                t, v = t[keep], v[keep]
+            series[key] = (t, v)
         kind, cycle_of = np.asarray(traj.kind), np.asarray(traj.time, float) * frequency
         steps = np.asarray(traj.step, float)
         step_cycles = float(cycle_of[-1] / steps[-1]) if len(steps) and steps[-1] > 0 else 0.0  # one step [cycles]
-        landings = np.flatnonzero(kind == 1)
+        # frames fall on steps: one within a step of a cycle's start opens that cycle
+        index = np.floor(cycle_of + step_cycles + 1e-12).astype(int)
+        if until_cycle is not None:  # frames up to the one that opens cycle until_cycle
+            kind, cycle_of, index = kind[index <= until_cycle], cycle_of[index <= until_cycle], index[index <= until_cycle]
+        landings = np.flatnonzero((kind == 1) & (index < (until_cycle if until_cycle is not None else np.inf)))
         # every frame from the peaks' first cycle on: heights over the floor (z = 0)
-        framed = np.flatnonzero(cycle_of >= first)
+        framed = np.flatnonzero(index >= first)
         heights = {int(i): np.asarray(traj.positions[i], float)[:, 2] for i in framed}
         last = None if not len(landings) else (np.asarray(traj.positions[landings[-1]], float),
                                                 float(traj.time[landings[-1]]) * frequency)
@@ -110,8 +121,6 @@ def measure(run_dir: Path, from_cycle: float, window: int = 1) -> tuple[dict, di
     row["landings_counted"] = len(lofted) if depth > 0 else sum(i in heights for i in landings)
     # each whole cycle's most compact frame (its smallest lofted share, phase and landing frames
     # alike); a cycle is whole when a frame at or after its end exists
-    # frames fall on steps: one within a step of a cycle's start opens that cycle
-    index = np.floor(cycle_of + step_cycles + 1e-12).astype(int)
     whole = range(first, int(index.max()) if len(index) else first)
     per_cycle = [[float(np.mean(heights[i] > LOFT_DEPTHS * depth)) for i in framed if index[i] == c]
                  for c in whole] if depth > 0 else []
@@ -192,14 +201,18 @@ def main(argv=None) -> int:
     p.add_argument("--from-cycle", type=float, default=4.0)
     p.add_argument("--window", type=int, default=1,
                    help="peaks over this many cycles (2 for period-doubled layers); the column 'windows' counts them")
+    p.add_argument("--until-cycle", type=int,
+                   help="count only the drive cycles before this one (series, frames, last landing): "
+                        "compares a longer run with a shorter one over the same cycles")
     p.add_argument("--csv", type=Path)
     p.add_argument("--png", type=Path)
     args = p.parse_args(argv)
     if args.window < 1:
         p.error("--window must be 1 or more")
-    measured = [measure(run, cycle, args.window) for run, cycle in (run_argument(r, args.from_cycle) for r in args.runs)]
+    measured = [measure(run, cycle, args.window, args.until_cycle) for run, cycle in (run_argument(r, args.from_cycle) for r in args.runs)]
     rows = with_deltas([m[0] for m in measured])
-    print(f"peaks over windows of {args.window} cycle(s) from cycle {args.from_cycle:g}")
+    print(f"peaks over windows of {args.window} cycle(s) from cycle {args.from_cycle:g}"
+          + (f" until cycle {args.until_cycle}" if args.until_cycle is not None else ""))
     print(f"{'run':24s} {'N':>7s} {'windows':>7s} {'collisions/s (range)':>28s} {'delta':>7s} "
           f"{'power [W] (range)':>30s} {'delta':>7s} {'per particle [W]':>16s} {'delta':>7s}  Lacey  "
           f"species [mm]: mean height [mm]; lofted [%] (landings); at the most compact frame [%] (cycles)")
