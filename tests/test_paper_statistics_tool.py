@@ -21,7 +21,7 @@ import paper_statistics  # noqa: E402
 def layers(tmp_path_factory):
     """A mono layer (2 x 81 spheres of 0.16 mm) and a stratified ternary one (the paper's order
     and species ids: 81 spheres of 0.16 mm, species 0, under 169 of 0.12 mm, species 2, under 361
-    of 0.08 mm, species 1) in the quickstart cell, soft (E = 1e6 Pa), 3.1 cycles at Gamma 2.5,
+    of 0.08 mm, species 1) in the quickstart cell, soft (E = 1e6 Pa), 4.1 cycles at Gamma 2.5,
     400 Hz, with statistics."""
     tmp = tmp_path_factory.mktemp("paper_statistics")
     runs = {}
@@ -29,7 +29,7 @@ def layers(tmp_path_factory):
                          ("ternary", [{"diameter": D, "count": 1, "species": 0},
                                       {"diameter": 0.75 * D, "count": 1, "species": 2},
                                       {"diameter": D / 2, "count": 1, "species": 1}])):
-        m = quick_mapping(2, cycles=3.1, name=name, observables_per_cycle=64, checkpoint_every_cycles=1.0)
+        m = quick_mapping(2, cycles=4.1, name=name, observables_per_cycle=64, checkpoint_every_cycles=1.0)
         m["particles"]["layers"] = recipe
         m["statistics"] = True
         m.setdefault("materials", {})["particle"] = {"density": 8770.0, "youngs_modulus": 1.0e6, "poisson_ratio": 0.3}
@@ -48,11 +48,11 @@ def test_peaks_deltas_and_species_heights(layers, tmp_path, monkeypatch):
     for row, run in ((mono, layers["mono"]), (ternary, layers["ternary"])):
         with Trajectory(run) as traj:
             _, t, v, _ = traj.observable("statistics/pair_collision_frequency")
-        # cycles 1 and 2 are whole and counted (--from-cycle 0 still leaves out cycle 0, the drop; 3 is
+        # cycles 1-3 are whole and counted (--from-cycle 0 still leaves out cycle 0, the drop; 4 is
         # partial); a sample (its time: its interval's end) belongs to the cycle of its interval's midpoint
         cycle = np.floor((t - 0.5 * np.median(np.diff(t))) * 400.0)
-        maxima = [v[cycle == c].max() for c in (1, 2)]
-        assert int(row["windows"]) == 2 and int(row["window"]) == 1
+        maxima = [v[cycle == c].max() for c in (1, 2, 3)]
+        assert int(row["windows"]) == 3 and int(row["window"]) == 1 and row["until_cycle"] == ""
         peak = float(row["collision_peak_per_s"])
         assert peak == pytest.approx(np.median(maxima), rel=1e-5) and peak > 0
         assert float(row["collision_peak_min"]) == pytest.approx(min(maxima), rel=1e-5)
@@ -75,7 +75,7 @@ def test_peaks_deltas_and_species_heights(layers, tmp_path, monkeypatch):
     for name in depths:
         with Trajectory(layers[name]) as traj:
             kind, time = np.asarray(traj.kind), np.asarray(traj.time)
-            frames = [i for i in np.flatnonzero(kind == 1) if time[i] * 400.0 >= 1.0]  # from cycle 1 on
+            frames = [i for i in np.flatnonzero(kind == 1) if 1.0 <= time[i] * 400.0 < 4.0]  # whole cycles 1-3
             heights[name] = [np.asarray(traj.positions[i])[:, 2] for i in frames]
             species_of[name] = np.asarray(traj.species)
     for row, name in ((mono, "mono"), (ternary, "ternary")):
@@ -95,31 +95,31 @@ def test_peaks_deltas_and_species_heights(layers, tmp_path, monkeypatch):
             expected = 100 * np.median([np.mean(h[species == k] > 0.5 * depth) for h in z])
             assert by_species[str(k)] == pytest.approx(expected, abs=0.06)  # printed to 0.1
     assert by_species["1"] > 90 and by_species["0"] < 10  # ternary: the small grains on top, the large ones at the floor
-    # the most compact frame of each whole cycle (1 and 2; the run ends at 3.1): its share at half a
-    # depth, the median over the two cycles, recomputed from every frame of the cycle (frames fall
-    # on steps, so one at a cycle's start may sit a step before it)
+    # the most compact frame of each whole cycle: its share at half a depth, the median over the
+    # cycles, recomputed from every frame of the cycle (frames fall on steps, so one at a cycle's
+    # start may sit a step before it). --until-cycle 3 reads the run as if it had ended at cycle 3:
+    # cycles 1-2, their landings, and the last landing before cycle 3; until 2 leaves one cycle
     for name, depth in depths.items():
         with Trajectory(layers[name]) as traj:
-            c = np.asarray(traj.time) * 400.0
+            c, kind = np.asarray(traj.time) * 400.0, np.asarray(traj.kind)
             smallest = [min(np.mean(np.asarray(traj.positions[i])[:, 2] > 0.5 * depth)
-                            for i in np.flatnonzero((c >= k - 1e-3) & (c < k + 1 - 1e-3))) for k in (1, 2)]
+                            for i in np.flatnonzero((c >= k - 1e-3) & (c < k + 1 - 1e-3))) for k in (1, 2, 3)]
+            landed = c[(kind == 1) & (c >= 1.0) & (c < 3.0)]
+            _, t, v, _ = traj.observable("statistics/pair_collision_frequency")
         row, _ = paper_statistics.measure(layers[name], 0.0)
-        assert row["compact_cycles"] == 2
+        assert row["compact_cycles"] == 3
         assert row["compact_lofted_pct"] == pytest.approx(100 * np.median(smallest), abs=1e-9)
-    # --until-cycle: the run read as if it had ended there. Until 3 the same two whole cycles and
-    # the landings before cycle 3; until 2 only cycle 1, too few for a median of windows
-    monkeypatch.setattr(paper_statistics, "LOFT_DEPTHS", 3.0)
-    for name in depths:
-        full, _ = paper_statistics.measure(layers[name], 0.0)
         cut, _ = paper_statistics.measure(layers[name], 0.0, until_cycle=3)
-        for key in ("collision_peak_per_s", "power_peak_w", "windows", "compact_cycles", "compact_lofted_pct"):
-            assert cut[key] == full[key], key
-        with Trajectory(layers[name]) as traj:
-            before = [c for k, c in zip(traj.kind, np.asarray(traj.time) * 400.0) if k == 1 and 1.0 <= c < 3.0]
-        assert cut["landings_counted"] == len(before) and cut["last_landing_cycle"] == pytest.approx(before[-1])
-        with pytest.raises(ValueError, match="fewer than two whole windows of 1 cycles"):
+        cycle = np.floor((t - 0.5 * np.median(np.diff(t))) * 400.0)
+        assert cut["windows"] == 2 and cut["until_cycle"] == 3
+        assert cut["collision_peak_per_s"] == pytest.approx(np.median([v[cycle == k].max() for k in (1, 2)]), rel=1e-6)
+        assert cut["compact_cycles"] == 2
+        assert cut["compact_lofted_pct"] == pytest.approx(100 * np.median(smallest[:2]), abs=1e-9)
+        assert cut["landings_counted"] == len(landed) >= 1 and cut["last_landing_cycle"] == pytest.approx(landed[-1])
+        assert row["landings_counted"] > cut["landings_counted"] or name == "mono"  # the ternary layer lands in cycle 3 too
+        with pytest.raises(ValueError, match="fewer than two whole windows of 1 cycles from cycle 1 on before cycle 2"):
             paper_statistics.measure(layers[name], 0.0, until_cycle=2)
-    with pytest.raises(ValueError, match="fewer than two whole windows of 2 cycles"):  # cycles 1-2: one window
+    with pytest.raises(ValueError, match="fewer than two whole windows of 2 cycles"):  # cycles 1-3: one window
         paper_statistics.main([str(layers["mono"]), str(layers["ternary"]), "--from-cycle", "0", "--window", "2"])
     assert paper_statistics.window_maxima([1.0, 5.0, 2.0, 4.0, 9.0], 2).tolist() == [5.0, 4.0]
     assert paper_statistics.window_maxima([1.0, 5.0, 2.0], 1).tolist() == [1.0, 5.0, 2.0]
@@ -131,3 +131,14 @@ def test_a_run_without_statistics_is_refused(layers, tmp_path):
     assert main(["run", str(write_config(tmp_path, m)), "--out", str(tmp_path / "plain"), "--quiet"]) == 0
     with pytest.raises(ValueError, match="statistics: true"):
         paper_statistics.main([str(layers["mono"]), str(tmp_path / "plain"), "--from-cycle", "0"])
+
+
+def test_frame_cycles_and_the_most_compact_frame():
+    # frames a step (0.01 cycle here) or less before a cycle's start open that cycle; later ones do not
+    index = paper_statistics.frame_cycles([0.0, 0.5, 0.995, 1.25, 1.98, 1.9999, 2.5, 3.0], 0.01)
+    assert index.tolist() == [0, 0, 1, 1, 1, 2, 2, 3]
+    shares = [0.9, 0.5, 0.4, 0.1, 0.3, 0.2, 0.6, 0.7]
+    # cycle 1: frames 0.995-1.98 (smallest 0.1); cycle 2: 0.2; cycle 3 not counted (end 3)
+    assert paper_statistics.compact_share(shares, index, 1, 3) == [0.1, 0.2]
+    assert paper_statistics.compact_share(shares, index, 2, 5) == [0.2, 0.7]  # cycle 4 has no frame
+    assert paper_statistics.compact_share(shares, index, 3, 3) == []

@@ -598,7 +598,7 @@ def test_report_of_a_sweep_folder_has_both_figures_the_table_and_the_failures(sw
 
 
 def test_cycle_peak_skips_the_first_cycle_and_takes_the_median_of_the_cycles_peaks():
-    from warpdem.sweep.results import cycle_maxima, cycle_peak, temporal_majority
+    from warpdem.sweep.results import cycle_maxima, cycle_peak, temporal_majority, whole_cycles_end
 
     f = 40.0
     t = np.arange(1, 4.5 * 32 + 1) / (32 * f)  # 4.5 cycles, 32 samples a cycle, each at its interval's end
@@ -614,6 +614,10 @@ def test_cycle_peak_skips_the_first_cycle_and_takes_the_median_of_the_cycles_pea
         whole = np.arange(1, 4 * 32 + 1) / (32 * f)
         whole[-1] += late / f
         assert len(cycle_maxima(whole, np.ones_like(whole), f, 0)) == 4
+        assert whole_cycles_end(whole, f) == 4
+    # t runs to cycle 4.5; t[:-16] ends at cycle 4 exactly, t[:-17] one sample (1/32 cycle) short of it
+    assert whole_cycles_end(t, f) == 4 and whole_cycles_end(t[:-16], f) == 4 and whole_cycles_end(t[:-17], f) == 3
+    assert whole_cycles_end([], f) == 0
     assert cycle_peak(t[:80], v[:80], f) == 100.0  # under two whole cycles after the first: the largest sample
     # a series that starts late: the cycles before its first sample are left out, and so is a cycle
     # it covers only in part (here cycle 1 from its middle on)

@@ -16,17 +16,19 @@ its Fig. 24 has total and per-particle power). At the last landing frame: each s
 (species ids follow the config's layer order, not size: in the paper's ternary layer 0 = 0.16 mm,
 2 = 0.12 mm, 1 = 0.08 mm), volume-weighted mean height over the floor [mm]
 (``warpdem.analysis.segregation_profile``) and the Lacey index of species 0 against the rest
-(``lacey_index_auto``; 0 segregated, 1 mixed). Lofted spheres: at each landing frame from the
-peaks' first cycle to the run's end (``landings_counted`` of them), the share [%] of spheres whose
+(``lacey_index_auto``; 0 segregated, 1 mixed). Lofted spheres: at each landing frame of the
+whole cycles the peaks count (``landings_counted`` of them), the share [%] of spheres whose
 centre is more than ``LOFT_DEPTHS`` layer depths (h = sum N_i d_i of the config's layers; NaN
 without a layer recipe) over the floor, the median over those landings, of all spheres
 (``lofted_pct``) and of each species (``lofted_pct_by_species``). A landing frame is taken just
 after the first touch-down (docs/output.md), so this measures how stretched in height the layer
 arrives: a compact layer has few lofted spheres, a layer that flies stretched to several depths
 (or with grains bouncing high above it) many. ``compact_lofted_pct``: the same share at each
-whole cycle's most compact frame (the smallest share among its phase and landing frames; docs/output.md),
-the median over those ``compact_cycles``: a layer stretched only in flight has a small one, a
-layer that stays dilute (a gas) a large one. ``--until-cycle U``: everything from drive cycle U
+of those cycles' most compact frame (the smallest share among its phase and landing frames;
+docs/output.md), the median over those ``compact_cycles``: a layer stretched only in flight has a
+small one, a layer that stays dilute (a gas) a large one. With snapshots sparser than every cycle
+(``output.snapshot_every_cycles`` > 1, or ``snapshots_per_cycle: 0``) a cycle without a phase
+frame is judged by its landing frame alone, and one without any frame is left out. ``--until-cycle U``: everything from drive cycle U
 on is left out (series, frames, the last landing), to compare runs of different lengths over the
 same cycles. Nothing is written into the run folders.
 ``--png``: the two series against drive cycle over the last two cycles, and each species' volume
@@ -46,10 +48,10 @@ from warpdem.analysis.run import check_from_cycle, run_argument, run_name
 from warpdem.analysis.segregation import lacey_index_auto, segregation_profile
 from warpdem.config import load_config
 from warpdem.h5md import Trajectory
-from warpdem.sweep.results import cycle_maxima, peak_cycles_from
+from warpdem.sweep.results import cycle_maxima, peak_cycles_from, whole_cycles_end
 
 SERIES = {"collision": "statistics/pair_collision_frequency", "power": "statistics/dissipated_power"}
-COLUMNS = ["run", "particles", "mean_diameter_mm", "species_mm", "from_cycle", "window", "windows",
+COLUMNS = ["run", "particles", "mean_diameter_mm", "species_mm", "from_cycle", "window", "until_cycle", "windows",
            "collision_peak_per_s", "collision_peak_min", "collision_peak_max", "collision_delta_pct",
            "collision_peak_per_particle_per_s",
            "power_peak_w", "power_peak_min", "power_peak_max", "power_delta_pct", "power_peak_per_particle_w",
@@ -65,6 +67,19 @@ def window_maxima(maxima, window: int) -> np.ndarray:
     return m[:whole].reshape(-1, window).max(axis=1)
 
 
+def frame_cycles(cycles, step_cycles: float) -> np.ndarray:
+    """Each frame's drive cycle (int), from its time in cycles: frames fall on steps, so a frame
+    within one step (``step_cycles`` [cycles]) before a cycle's start opens that cycle."""
+    return np.floor(np.asarray(cycles, float) + step_cycles + 1e-12).astype(int)
+
+
+def compact_share(shares, index, first: int, end: int) -> list[float]:
+    """Each cycle's smallest share, cycles ``first`` to ``end`` - 1 (``shares``: one per frame,
+    ``index``: each frame's cycle); a cycle without a frame is left out."""
+    shares, index = np.asarray(shares, float), np.asarray(index, int)
+    return [float(shares[index == c].min()) for c in range(first, end) if np.any(index == c)]
+
+
 def measure(run_dir: Path, from_cycle: float, window: int = 1, until_cycle: int | None = None) -> tuple[dict, dict]:
     """(row, drawn): the run's row (without the deltas) and what the figure draws. ``window``:
     peaks over that many cycles (2 for a period-doubled layer, whose cycles alternate strong and
@@ -74,6 +89,8 @@ def measure(run_dir: Path, from_cycle: float, window: int = 1, until_cycle: int 
     first = peak_cycles_from(from_cycle)
     config = load_config(Path(run_dir) / "config.yaml")
     frequency = config.vibration.frequency
+    recipe = (config.particles or {}).get("layers") or []  # h = sum N_i d_i; none: no lofted share
+    depth = sum(float(layer["diameter"]) * int(layer["count"]) for layer in recipe)
     with Trajectory(run_dir) as traj:
         d = np.asarray(traj.diameter, float)
         species = np.asarray(traj.species, int)
@@ -87,44 +104,46 @@ def measure(run_dir: Path, from_cycle: float, window: int = 1, until_cycle: int 
                 keep = (t - 0.5 * float(np.median(np.diff(t)))) * frequency < until_cycle
                 t, v = t[keep], v[keep]
             series[key] = (t, v)
+        # the cycles counted: first to end - 1, end the series' first cycle not covered whole
+        end = whole_cycles_end(series["collision"][0], frequency)
         kind, cycle_of = np.asarray(traj.kind), np.asarray(traj.time, float) * frequency
         steps = np.asarray(traj.step, float)
         step_cycles = float(cycle_of[-1] / steps[-1]) if len(steps) and steps[-1] > 0 else 0.0  # one step [cycles]
-        # frames fall on steps: one within a step of a cycle's start opens that cycle
-        index = np.floor(cycle_of + step_cycles + 1e-12).astype(int)
-        if until_cycle is not None:  # frames up to the one that opens cycle until_cycle
-            kind, cycle_of, index = kind[index <= until_cycle], cycle_of[index <= until_cycle], index[index <= until_cycle]
-        landings = np.flatnonzero((kind == 1) & (index < (until_cycle if until_cycle is not None else np.inf)))
-        # every frame from the peaks' first cycle on: heights over the floor (z = 0)
-        framed = np.flatnonzero(index >= first)
-        heights = {int(i): np.asarray(traj.positions[i], float)[:, 2] for i in framed}
+        index = frame_cycles(cycle_of, step_cycles)
+        before = index < (until_cycle if until_cycle is not None else np.inf)
+        landings = np.flatnonzero((kind == 1) & before)
+        counted = np.flatnonzero((index >= first) & (index < end))
+        # each counted frame's share of spheres above LOFT_DEPTHS * h over the floor (z = 0); the
+        # landings' per-sphere flags, for the shares by species
+        lofted, shares = [], []
+        for i in counted:
+            high = np.asarray(traj.positions[i], float)[:, 2] > LOFT_DEPTHS * depth
+            shares.append(float(high.mean()))
+            if kind[i] == 1:
+                lofted.append(high)
         last = None if not len(landings) else (np.asarray(traj.positions[landings[-1]], float),
                                                 float(traj.time[landings[-1]]) * frequency)
         lengths = tuple(float(v) for v in np.asarray(traj.edges)[:2])
     n = len(d)
     row = {"run": run_name(run_dir), "particles": n, "mean_diameter_mm": float(d.mean()) * 1e3,
-           "from_cycle": from_cycle, "window": window}
+           "from_cycle": from_cycle, "window": window, "until_cycle": "" if until_cycle is None else until_cycle}
     windows = set()
     for key, (t, v) in series.items():
         peaks = window_maxima(cycle_maxima(t, v, frequency, first, contiguous=True), window)
         if len(peaks) < 2:
-            raise ValueError(f"{run_dir}: fewer than two whole windows of {window} cycles from cycle {first} on")
+            until = "" if until_cycle is None else f" before cycle {until_cycle}"
+            raise ValueError(f"{run_dir}: fewer than two whole windows of {window} cycles from cycle {first} on{until}")
         windows.add(len(peaks))
         unit = "per_s" if key == "collision" else "w"
         peak = float(np.median(peaks))  # window 1: as cycle_peak(..., first=first)
         row[f"{key}_peak_{unit}"], row[f"{key}_peak_per_particle_{unit}"] = peak, peak / n
         row[f"{key}_peak_min"], row[f"{key}_peak_max"] = float(peaks.min()), float(peaks.max())
     row["windows"] = min(windows)
-    recipe = (config.particles or {}).get("layers") or []  # h = sum N_i d_i; none: no lofted share
-    depth = sum(float(layer["diameter"]) * int(layer["count"]) for layer in recipe)
-    lofted = [heights[i] > LOFT_DEPTHS * depth for i in landings if i in heights] if depth > 0 else []
-    row["landings_counted"] = len(lofted) if depth > 0 else sum(i in heights for i in landings)
-    # each whole cycle's most compact frame (its smallest lofted share, phase and landing frames
-    # alike); a cycle is whole when a frame at or after its end exists
-    whole = range(first, int(index.max()) if len(index) else first)
-    per_cycle = [[float(np.mean(heights[i] > LOFT_DEPTHS * depth)) for i in framed if index[i] == c]
-                 for c in whole] if depth > 0 else []
-    compact = [min(shares) for shares in per_cycle if shares]
+    row["landings_counted"] = int(np.sum(kind[counted] == 1))
+    if depth <= 0:
+        lofted = []
+    # each counted cycle's most compact frame (its smallest share, phase and landing frames alike)
+    compact = compact_share(shares, index[counted], first, end) if depth > 0 else []
     row["compact_cycles"] = len(compact)
     row["compact_lofted_pct"] = 100.0 * float(np.median(compact)) if compact else math.nan
     # each species by its diameter (species ids follow the config's order, not size)

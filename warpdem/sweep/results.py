@@ -142,6 +142,17 @@ def cycle_peak(time, values, frequency, first: int = 1) -> float:
     return float(v.max())
 
 
+def whole_cycles_end(time, frequency) -> int:
+    """The first drive cycle that a series sampled at ``time`` [s] (each sample's time the end of
+    the interval it covers) does not cover to its end; a last sample within half an interval of a
+    cycle's end closes that cycle (0 for an empty series)."""
+    t = np.asarray(time, float)
+    if not len(t):
+        return 0
+    interval = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
+    return int(np.floor((t[-1] + 0.5 * interval) * frequency))
+
+
 def cycle_maxima(time, values, frequency, first: int = 1, contiguous: bool = False) -> np.ndarray:
     """Each whole drive cycle's largest sample, cycles ``first`` on. ``time`` [s]: each sample's
     time, the end of the interval it covers (``StatisticsRecorder``'s series); a sample belongs to
@@ -159,7 +170,7 @@ def cycle_maxima(time, values, frequency, first: int = 1, contiguous: bool = Fal
     interval = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
     cycle = np.floor((t - 0.5 * interval) * frequency).astype(int)
     start = int(math.ceil((t[0] - 1.5 * interval) * frequency - 1e-9))  # the first cycle covered from its start
-    end = int(np.floor((t[-1] + 0.5 * interval) * frequency))  # cycles before this one are whole
+    end = whole_cycles_end(t, frequency)  # cycles before this one are whole
     lo = max(int(first), start)
     keep = (cycle >= lo) & (cycle < end)
     present, slot = np.unique(cycle[keep], return_inverse=True)  # the whole cycles with samples, in order
