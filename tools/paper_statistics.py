@@ -48,7 +48,7 @@ from warpdem.analysis.run import check_from_cycle, run_argument, run_name
 from warpdem.analysis.segregation import lacey_index_auto, segregation_profile
 from warpdem.config import load_config
 from warpdem.h5md import Trajectory
-from warpdem.sweep.results import cycle_maxima, peak_cycles_from, whole_cycles_end
+from warpdem.sweep.results import cycle_maxima, peak_cycles_from, sample_cycles, whole_cycles_end
 
 SERIES = {"collision": "statistics/pair_collision_frequency", "power": "statistics/dissipated_power"}
 COLUMNS = ["run", "particles", "mean_diameter_mm", "species_mm", "from_cycle", "window", "until_cycle", "windows",
@@ -100,8 +100,8 @@ def measure(run_dir: Path, from_cycle: float, window: int = 1, until_cycle: int 
                 raise ValueError(f"{run_dir}: no {name} series (run it with statistics: true)")
             _, t, v, _ = traj.observable(name)
             t, v = np.asarray(t, float), np.asarray(v, float)
-            if until_cycle is not None and len(t) > 1:  # a sample counts in the cycle of its interval's midpoint
-                keep = (t - 0.5 * float(np.median(np.diff(t)))) * frequency < until_cycle
+            if until_cycle is not None:
+                keep = sample_cycles(t, frequency) < until_cycle
                 t, v = t[keep], v[keep]
             series[key] = (t, v)
         # the cycles counted: first to end - 1, end the series' first cycle not covered whole
@@ -116,7 +116,7 @@ def measure(run_dir: Path, from_cycle: float, window: int = 1, until_cycle: int 
         # each counted frame's share of spheres above LOFT_DEPTHS * h over the floor (z = 0); the
         # landings' per-sphere flags, for the shares by species
         lofted, shares = [], []
-        for i in counted:
+        for i in counted if depth > 0 else ():  # no layer recipe: no lofted share
             high = np.asarray(traj.positions[i], float)[:, 2] > LOFT_DEPTHS * depth
             shares.append(float(high.mean()))
             if kind[i] == 1:
@@ -140,8 +140,6 @@ def measure(run_dir: Path, from_cycle: float, window: int = 1, until_cycle: int 
         row[f"{key}_peak_min"], row[f"{key}_peak_max"] = float(peaks.min()), float(peaks.max())
     row["windows"] = min(windows)
     row["landings_counted"] = int(np.sum(kind[counted] == 1))
-    if depth <= 0:
-        lofted = []
     # each counted cycle's most compact frame (its smallest share, phase and landing frames alike)
     compact = compact_share(shares, index[counted], first, end) if depth > 0 else []
     row["compact_cycles"] = len(compact)

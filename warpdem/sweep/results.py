@@ -142,6 +142,14 @@ def cycle_peak(time, values, frequency, first: int = 1) -> float:
     return float(v.max())
 
 
+def sample_cycles(time, frequency) -> np.ndarray:
+    """Each sample's drive cycle (int): that of the midpoint of the interval it covers (a sample's
+    ``time`` [s] is its interval's end; the interval is the median spacing)."""
+    t = np.asarray(time, float)
+    interval = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
+    return np.floor((t - 0.5 * interval) * frequency).astype(int)
+
+
 def whole_cycles_end(time, frequency) -> int:
     """The first drive cycle that a series sampled at ``time`` [s] (each sample's time the end of
     the interval it covers) does not cover to its end; a last sample within half an interval of a
@@ -168,7 +176,7 @@ def cycle_maxima(time, values, frequency, first: int = 1, contiguous: bool = Fal
     if not len(v):
         return np.zeros(0)
     interval = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
-    cycle = np.floor((t - 0.5 * interval) * frequency).astype(int)
+    cycle = sample_cycles(t, frequency)
     start = int(math.ceil((t[0] - 1.5 * interval) * frequency - 1e-9))  # the first cycle covered from its start
     end = whole_cycles_end(t, frequency)  # cycles before this one are whole
     lo = max(int(first), start)
