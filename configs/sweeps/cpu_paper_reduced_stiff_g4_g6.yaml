@@ -2,12 +2,14 @@
 # cpu_paper_reduced_other.yaml, E = 1e6 Pa) move with the spring, as the 20 Hz ones did
 # (cpu_paper_reduced_g2.9_f20_stiff.yaml)? The same mono, binary and ternary layers, cell
 # (periodic 4.032 x 4.032 mm) and drives (Gamma 6 at 60 Hz, Gamma 4 at 40 Hz), with a spring 10x
-# stiffer (E = 1e7 Pa, dt = t_c/20 as there: 3.2x the steps), for 7 cycles; compared over cycles 4-6
-# with the E = 1e6 runs cut at the same cycle (tools/paper_statistics.py --until-cycle 7).
-# Run order: the cheap 60 Hz points first (about 30 min a mixture on one core), then 40 Hz (about
-# 95 min a mixture); checkpoints every cycle, so an interrupted sweep resumes where it stopped.
+# stiffer (E = 1e7 Pa, dt = t_c/20 as there: 3.2x the steps), for 7 cycles; validation.md continues
+# copies of the run folders to 10 cycles (warpdem run --resume DIR --set time.cycles=10) to compare
+# them over the E = 1e6 tables' cycles 4-9.
+# Run order: the cheap 60 Hz points first (26-27 min a mixture on one core, 2026-12-18), then 40 Hz
+# (54-56 min a mixture); 90 min for the six, two at a time on 2 cores. Checkpoints every cycle, so an
+# interrupted sweep resumes where it stopped.
 #   warpdem sweep configs/sweeps/cpu_paper_reduced_stiff_g4_g6.yaml --workers 2 --out SWEEP
-# Results: docs/validation.md section 5.
+# Results: docs/validation.md, part 4 ("The spring at 40 and 60 Hz").
 name: cpu_paper_reduced_stiff_g4_g6
 base: ../paper_mono_g4_f40.yaml
 set:
